@@ -1,0 +1,57 @@
+"""Reference implementation of the lesson "From waypoints to trajectories".
+
+Core modules use numpy and scipy only; figures live in :mod:`trajgen.widgets`.
+Polynomial coefficients are always in increasing powers (``a0 + a1 t + ...``).
+"""
+
+from .flatness import (
+    FlatnessSingularity,
+    UnicycleState,
+    UnicycleTrajectory,
+    flat_to_state_input,
+    plan_unicycle,
+    pose_to_flat,
+)
+from .polynomial import (
+    boundary_coeffs,
+    boundary_matrix,
+    cubic_coeffs,
+    poly_deriv,
+    poly_eval,
+    quintic_coeffs,
+)
+from .timescaling import (
+    LimitReport,
+    check_limits,
+    min_duration_for_speed,
+    required_stretch,
+    retime,
+    retime_coeffs,
+    straight_line_peak_speed,
+    timing_law,
+    timing_law_peaks,
+)
+
+__all__ = [
+    "FlatnessSingularity",
+    "LimitReport",
+    "UnicycleState",
+    "UnicycleTrajectory",
+    "boundary_coeffs",
+    "boundary_matrix",
+    "check_limits",
+    "cubic_coeffs",
+    "flat_to_state_input",
+    "min_duration_for_speed",
+    "plan_unicycle",
+    "poly_deriv",
+    "poly_eval",
+    "pose_to_flat",
+    "quintic_coeffs",
+    "required_stretch",
+    "retime",
+    "retime_coeffs",
+    "straight_line_peak_speed",
+    "timing_law",
+    "timing_law_peaks",
+]

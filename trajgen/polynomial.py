@@ -1,0 +1,162 @@
+"""Polynomial boundary-value fits.
+
+Coefficients are always in **increasing** powers, ``a[i]`` multiplies ``t**i`` (the lesson's
+``a0 + a1 t + a2 t^2 + ...``); ``np.polyval`` wants the opposite order.
+"""
+
+from __future__ import annotations
+
+from math import factorial
+
+import numpy as np
+
+from ._validate import finite_array, positive
+
+
+def derivative_row(n_coeffs: int, t: float, order: int) -> np.ndarray:
+    """Row ``r`` with ``r @ a`` = the ``order``-th derivative of ``sum a_i t^i`` at ``t``.
+
+    Parameters
+    ----------
+    n_coeffs : int
+        Number of coefficients (degree + 1).
+    t : float
+        Time at which the derivative is taken [s].
+    order : int
+        Derivative order (0 = position).
+
+    Returns
+    -------
+    ndarray, shape (n_coeffs,)
+    """
+    i = np.arange(n_coeffs)
+    row = np.zeros(n_coeffs)
+    keep = i >= order
+    falling = np.array([factorial(k) // factorial(k - order) for k in i[keep]], dtype=float)
+    row[keep] = falling * float(t) ** (i[keep] - order)
+    return row
+
+
+def boundary_matrix(n_start: int, n_end: int, T: float) -> np.ndarray:
+    """The matrix ``M`` of ``M a = b``: derivatives 0..n_start-1 at t=0, then 0..n_end-1 at t=T.
+
+    For ``n_start = n_end = 2`` this is the lesson's 4x4 cubic matrix.
+
+    Returns
+    -------
+    ndarray, shape (n_start + n_end, n_start + n_end)
+    """
+    T = positive("T", T)
+    n = n_start + n_end
+    rows = [derivative_row(n, 0.0, k) for k in range(n_start)]
+    rows += [derivative_row(n, T, k) for k in range(n_end)]
+    return np.array(rows)
+
+
+def boundary_coeffs(start, end, T) -> np.ndarray:
+    """Fit the polynomial of lowest degree that meets derivative conditions at both ends.
+
+    Parameters
+    ----------
+    start : array_like, shape (m,) or (m, d)
+        ``[position, velocity, acceleration, ...]`` at ``t = 0``; with a second axis, one
+        column per coordinate.
+    end : array_like, shape (p,) or (p, d)
+        The same at ``t = T``.
+    T : float
+        Horizon [s], > 0.
+
+    Returns
+    -------
+    ndarray, shape (m + p,) or (m + p, d)
+        Coefficients in increasing powers of ``t``.
+    """
+    start = finite_array("start", start)
+    end = finite_array("end", end)
+    T = positive("T", T)
+    if start.ndim not in (1, 2) or start.shape[0] == 0:
+        raise ValueError(f"`start` must be a non-empty list of derivatives; got shape {start.shape}")
+    if end.ndim not in (1, 2) or end.shape[0] == 0:
+        raise ValueError(f"`end` must be a non-empty list of derivatives; got shape {end.shape}")
+    if start.shape[1:] != end.shape[1:]:
+        raise ValueError(
+            f"`start` and `end` must have the same number of coordinates; "
+            f"got shapes {start.shape} and {end.shape}"
+        )
+    M = boundary_matrix(len(start), len(end), T)
+    return np.linalg.solve(M, np.concatenate([start, end]))
+
+
+def cubic_coeffs(x0, xdot0, xf, xdotf, T) -> np.ndarray:
+    """Cubic through position and velocity at both ends (the lesson's 4x4 solve).
+
+    Parameters
+    ----------
+    x0, xdot0 : float
+        Position [m] and velocity [m/s] at ``t = 0``.
+    xf, xdotf : float
+        Position [m] and velocity [m/s] at ``t = T``.
+    T : float
+        Horizon [s], > 0.
+
+    Returns
+    -------
+    ndarray, shape (4,)
+        ``[a0, a1, a2, a3]`` in increasing powers.
+
+    Examples
+    --------
+    >>> cubic_coeffs(0, 1, 4, 0, T=2)
+    array([ 0.  ,  1.  ,  2.  , -0.75])
+    """
+    return boundary_coeffs([x0, xdot0], [xf, xdotf], T)
+
+
+def quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T) -> np.ndarray:
+    """Quintic through position, velocity and acceleration at both ends (a 6x6 solve).
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        ``[a0, ..., a5]`` in increasing powers.
+    """
+    return boundary_coeffs([x0, xdot0, xddot0], [xf, xdotf, xddotf], T)
+
+
+def poly_deriv(coeffs, order: int = 1) -> np.ndarray:
+    """Coefficients (increasing powers) of the ``order``-th derivative; shape kept on axis 0."""
+    c = np.asarray(coeffs, dtype=float)
+    if order < 0:
+        raise ValueError(f"`order` must be >= 0; got {order}")
+    for _ in range(order):
+        if len(c) <= 1:
+            return np.zeros((1,) + c.shape[1:])
+        k = np.arange(1, len(c)).reshape((-1,) + (1,) * (c.ndim - 1))
+        c = c[1:] * k
+    return c
+
+
+def poly_eval(coeffs, t, derivative: int = 0):
+    """Evaluate ``sum a_i t^i`` (or its ``derivative``-th derivative) at ``t``.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (n,) or (n, d)
+        Increasing powers; a second axis evaluates several coordinates at once.
+    t : float or array_like
+        Time(s) [s].
+    derivative : int
+        0 = value, 1 = velocity, 2 = acceleration, ...
+
+    Returns
+    -------
+    float or ndarray
+        Shape ``np.shape(t)`` (plus ``(d,)`` for 2-D coefficients).
+    """
+    c = poly_deriv(coeffs, derivative)
+    t = np.asarray(t, dtype=float)
+    out = np.zeros(t.shape + c.shape[1:])
+    tt = t[..., None] if c.ndim == 2 else t
+    for ck in c[::-1]:  # Horner, highest power first
+        out = out * tt + ck
+    return out[()] if out.ndim == 0 else out

@@ -1,0 +1,165 @@
+"""Time scaling: keep the path, change the clock.
+
+A trajectory is a path plus a timing law. Stretching time uniformly, ``t' = k t``, leaves the
+path, the heading and the curvature unchanged and divides the d-th time derivative by ``k**d``:
+speed and turn rate scale by ``1/k``, accelerations by ``1/k**2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ._validate import choice, finite_array, positive, real
+from .flatness import UnicycleTrajectory
+
+#: Timing laws s(t) on [0, T] that start and end at rest: name -> (s, sdot, sddot) of u = t/T.
+_LAWS = {
+    "cubic": (
+        lambda u: 3 * u**2 - 2 * u**3,
+        lambda u: 6 * u - 6 * u**2,
+        lambda u: 6 - 12 * u,
+    ),
+    "quintic": (
+        lambda u: 10 * u**3 - 15 * u**4 + 6 * u**5,
+        lambda u: 30 * u**2 - 60 * u**3 + 30 * u**4,
+        lambda u: 60 * u - 180 * u**2 + 120 * u**3,
+    ),
+}
+#: Peaks of sdot * T and |sddot| * T^2 for each law (at u = 1/2 and u = 0 / u = 1/2 - sqrt(3)/6).
+_PEAKS = {"cubic": (1.5, 6.0), "quintic": (15 / 8, 10 / np.sqrt(3))}
+
+
+def timing_law(t, T, law: str = "cubic"):
+    """A rest-to-rest timing law ``s(t)`` with ``s(0) = 0``, ``s(T) = 1``, zero end speeds.
+
+    The cubic is ``s = 3 (t/T)^2 - 2 (t/T)^3``; the quintic also has zero end accelerations.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time(s) in [0, T] [s].
+    T : float
+        Duration [s], > 0.
+    law : {"cubic", "quintic"}
+
+    Returns
+    -------
+    s, sdot, sddot : float or ndarray
+        Path parameter [-], its rate [1/s] and its acceleration [1/s^2].
+    """
+    T = positive("T", T)
+    choice("law", law, _LAWS)
+    u = finite_array("t", t) / T
+    s, sd, sdd = _LAWS[law]
+    return s(u), sd(u) / T, sdd(u) / T**2
+
+
+def timing_law_peaks(T, law: str = "cubic"):
+    """Peak ``sdot`` [1/s] and peak ``|sddot|`` [1/s^2] of :func:`timing_law`.
+
+    Cubic: ``1.5/T`` and ``6/T^2``. Quintic: ``15/(8T)`` and ``10/(sqrt(3) T^2)``.
+    """
+    T = positive("T", T)
+    choice("law", law, _PEAKS)
+    v, a = _PEAKS[law]
+    return v / T, a / T**2
+
+
+def straight_line_peak_speed(x0, xf, T, law: str = "cubic") -> float:
+    """Peak speed [m/s] along ``x(s) = x0 + s (xf - x0)`` driven by a timing law over ``T``.
+
+    For the cubic law this is ``1.5 |xf - x0| / T``: doubling T halves it.
+    """
+    return abs(real("xf", xf) - real("x0", x0)) * timing_law_peaks(T, law)[0]
+
+
+def min_duration_for_speed(distance, v_max, law: str = "cubic") -> float:
+    """Shortest ``T`` [s] for which a straight move of ``distance`` [m] keeps speed <= ``v_max``."""
+    distance = abs(real("distance", distance))
+    return distance * timing_law_peaks(1.0, law)[0] / positive("v_max", v_max)
+
+
+def retime_coeffs(coeffs, k) -> np.ndarray:
+    """Coefficients (increasing powers) of ``p(t / k)``: the same curve on a ``k`` times longer clock.
+
+    ``a_i`` becomes ``a_i / k**i``, so the d-th derivative scales by ``1/k**d``.
+    """
+    k = positive("k", k)
+    c = finite_array("coeffs", coeffs)
+    if c.ndim == 0 or len(c) == 0:
+        raise ValueError(f"`coeffs` must be a non-empty array; got {coeffs!r}")
+    scale = k ** -np.arange(len(c), dtype=float)
+    return c * scale.reshape((-1,) + (1,) * (c.ndim - 1))
+
+
+def retime(traj: UnicycleTrajectory, k) -> UnicycleTrajectory:
+    """Uniform time stretch: same path, duration ``k * T``; V and omega scale by ``1/k``.
+
+    Note that the boundary speeds scale too (a trajectory that started at 0.5 m/s starts at
+    ``0.5 / k``).
+    """
+    if not isinstance(traj, UnicycleTrajectory):
+        raise TypeError(f"`traj` must be a UnicycleTrajectory; got {type(traj).__name__}")
+    k = positive("k", k)
+    coeffs = np.stack([retime_coeffs(c, k) for c in traj.coeffs])
+    return UnicycleTrajectory(traj.breaks * k, coeffs)
+
+
+def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
+    """Maximum of ``f(state)`` over [0, T]: a dense grid, then a bounded 1-D refinement."""
+    t = np.linspace(0.0, traj.T, n)
+    vals = f(traj.evaluate(t))
+    i = int(np.argmax(vals))
+    lo, hi = t[max(i - 1, 0)], t[min(i + 1, n - 1)]
+    if hi > lo:
+        res = minimize_scalar(
+            lambda s: -float(f(traj.evaluate(s))), bounds=(lo, hi), method="bounded",
+            options={"xatol": 1e-10 * max(traj.T, 1.0)},
+        )
+        if -res.fun > vals[i]:
+            return float(-res.fun), float(res.x)
+    return float(vals[i]), float(t[i])
+
+
+@dataclass(frozen=True)
+class LimitReport:
+    """Peak speed and turn rate of a trajectory against its limits."""
+
+    peak_V: float
+    t_peak_V: float
+    peak_omega: float
+    t_peak_omega: float
+    v_max: float
+    omega_max: float
+
+    @property
+    def speed_ok(self) -> bool:
+        return self.peak_V <= self.v_max * (1 + 1e-9)
+
+    @property
+    def turn_ok(self) -> bool:
+        return self.peak_omega <= self.omega_max * (1 + 1e-9)
+
+    @property
+    def feasible(self) -> bool:
+        return self.speed_ok and self.turn_ok
+
+
+def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
+    """Peak ``V`` and peak ``|omega|`` over [0, T] compared with ``v_max`` [m/s], ``omega_max`` [rad/s]."""
+    v_max, omega_max = positive("v_max", v_max), positive("omega_max", omega_max)
+    pv, tv = _peak(traj, lambda s: s.V)
+    pw, tw = _peak(traj, lambda s: np.abs(s.omega))
+    return LimitReport(pv, tv, pw, tw, v_max, omega_max)
+
+
+def required_stretch(traj: UnicycleTrajectory, v_max, omega_max) -> float:
+    """Smallest ``k >= 1`` such that ``retime(traj, k)`` meets both limits.
+
+    Both V and omega scale by ``1/k``, so ``k = max(1, peak V / v_max, peak |omega| / omega_max)``.
+    """
+    r = check_limits(traj, v_max, omega_max)
+    return max(1.0, r.peak_V / r.v_max, r.peak_omega / r.omega_max)
