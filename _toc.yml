@@ -1,0 +1,6 @@
+format: jb-book
+root: intro
+parts:
+  - caption: The lesson
+    chapters:
+      - file: chapters/02_polynomials

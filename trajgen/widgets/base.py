@@ -1,0 +1,228 @@
+"""The machinery every interactive figure shares: model, view, controls.
+
+A figure subclasses :class:`InteractiveFigure` and supplies
+
+* ``model(**params)`` -> a frame (a dict of arrays and strings), computed by a pure function in
+  :mod:`trajgen.widgets.models` (no matplotlib, no ipywidgets there);
+* ``build(frame)`` -> creates the matplotlib figure and its artists once;
+* ``update(frame)`` -> moves those artists (``set_data``, ``set_text``...), never re-creating them;
+* ``make_controls()`` -> a dict of ipywidgets, observed on ``"value"``.
+
+The rendered figure is a PNG in an ``ipywidgets.Image``. Slider bursts are coalesced by
+:class:`Throttle`, so a drag draws the newest state instead of queueing one draw per event.
+With ``TRAJGEN_STATIC=1`` (set by ``make book``) a figure displays as plain HTML: its default
+state as an image plus a precomputed, scrubbable animation of its main control, since the
+static site has no kernel to answer a slider.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import html
+import io
+import os
+import textwrap
+import time
+from collections.abc import Callable, Sequence
+
+import ipywidgets as W
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+#: Colour-blind-safe palette (Okabe-Ito) used by every figure.
+COLORS = {
+    "orange": "#E69F00",
+    "sky": "#56B4E9",
+    "green": "#009E73",
+    "yellow": "#F0E442",
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "purple": "#CC79A7",
+    "black": "#000000",
+    "grey": "#999999",
+}
+
+DPI = 80
+
+
+def static_mode() -> bool:
+    """True while building the static book: figures render as HTML without controls."""
+    return os.environ.get("TRAJGEN_STATIC", "") not in ("", "0")
+
+
+def new_figure(width: float, height: float, **kwargs) -> Figure:
+    """A matplotlib figure outside pyplot, so nothing is displayed twice or kept alive."""
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained", **kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def add_message(fig: Figure):
+    """A centred, boxed text artist for "this combination cannot be drawn" messages."""
+    return fig.text(
+        0.5,
+        0.5,
+        "",
+        ha="center",
+        va="center",
+        fontsize=12,
+        visible=False,
+        zorder=10,
+        color=COLORS["vermillion"],
+        bbox={"facecolor": "white", "edgecolor": COLORS["vermillion"], "boxstyle": "round"},
+    )
+
+
+def show_message(artist, text: str) -> bool:
+    """Show ``text`` (wrapped) in ``artist``, or hide it when empty; returns whether shown."""
+    artist.set_text(textwrap.fill(text, 60))
+    artist.set_visible(bool(text))
+    return bool(text)
+
+
+def render_png(fig: Figure, dpi: int = DPI) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+class Throttle:
+    """Coalesce draw requests: at most one draw per ``interval``, and the last state always drawn.
+
+    Inside a running event loop (the kernel) a request during the quiet period schedules one
+    trailing draw; further requests before it fires are absorbed, since the draw reads the
+    newest control values. Outside a loop (plain scripts, tests) it draws at once.
+
+    The interval adapts to the measured draw time, so a slow figure is not asked to draw
+    faster than it can.
+    """
+
+    def __init__(self, draw: Callable[[], None], min_interval: float = 0.03):
+        self._draw = draw
+        self.min_interval = min_interval
+        self.interval = min_interval
+        self._last = -float("inf")
+        self._pending = None
+        self.draws = 0
+
+    def request(self) -> None:
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:
+            self._run()
+            return
+        if self._pending is not None:
+            return
+        wait = self._last + self.interval - time.perf_counter()
+        if wait <= 0:
+            self._run()
+        else:
+            self._pending = loop.call_later(wait, self._run)
+
+    def _run(self) -> None:
+        self._pending = None
+        start = time.perf_counter()
+        self._draw()
+        end = time.perf_counter()
+        self.draws += 1
+        self._last = end
+        self.interval = max(self.min_interval, end - start)
+
+
+class InteractiveFigure:
+    """Base class of the lesson's interactive figures (see the module docstring)."""
+
+    #: Name of the control that the static site animates.
+    main_control: str = ""
+    #: Alt text for the static image: what the figure shows.
+    alt: str = ""
+    #: Figure size in inches.
+    size: tuple[float, float] = (9.0, 3.5)
+    #: Number of frames in the static animation.
+    static_frames: int = 24
+
+    def __init__(self, **params):
+        self.controls: dict[str, W.ValueWidget] = self.make_controls()
+        for name, value in params.items():
+            if name not in self.controls:
+                raise TypeError(
+                    f"unknown control `{name}`; this figure has {sorted(self.controls)}"
+                )
+            self.controls[name].value = value
+        self.frame = self.model(**self.params)
+        self.fig = new_figure(*self.size)
+        self.build(self.frame)
+        self.image = W.Image(format="png", layout=W.Layout(max_width="100%", height="auto"))
+        self.readout = W.HTML()
+        self.throttle = Throttle(self.redraw)
+        self.redraw()
+        for w in self.controls.values():
+            w.observe(self._on_change, names="value")
+
+    # -- to be supplied by each figure -------------------------------------------------------
+    def make_controls(self) -> dict[str, W.ValueWidget]:
+        raise NotImplementedError
+
+    def model(self, **params) -> dict:
+        raise NotImplementedError
+
+    def build(self, frame: dict) -> None:
+        raise NotImplementedError
+
+    def update(self, frame: dict) -> None:
+        raise NotImplementedError
+
+    def readout_html(self, frame: dict) -> str:
+        """Text under the figure (numbers students compare with the lesson)."""
+        return html.escape(frame.get("message") or "")
+
+    # -- shared behaviour ---------------------------------------------------------------------
+    @property
+    def params(self) -> dict:
+        return {name: w.value for name, w in self.controls.items()}
+
+    def _on_change(self, _change) -> None:
+        self.throttle.request()
+
+    def redraw(self) -> None:
+        """Recompute the frame from the controls, move the artists, render once."""
+        self.frame = self.model(**self.params)
+        self.update(self.frame)
+        self.image.value = render_png(self.fig)
+        self.readout.value = self.readout_html(self.frame)
+
+    def set(self, **values) -> None:
+        """Set several controls at once (what a person does with the mouse, in code)."""
+        for name, value in values.items():
+            self.controls[name].value = value
+
+    @property
+    def widget(self) -> W.Widget:
+        controls = W.HBox(list(self.controls.values()), layout=W.Layout(flex_flow="row wrap"))
+        return W.VBox([controls, self.image, self.readout])
+
+    def static_values(self) -> Sequence:
+        """Values of :attr:`main_control` for the static animation (override for non-sliders)."""
+        w = self.controls[self.main_control]
+        lo, hi = w.min, w.max
+        n = self.static_frames
+        return [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+
+    def static_html(self) -> str:
+        """Default state as an image plus a scrubbable animation of the main control."""
+        from .static import static_figure_html
+
+        return static_figure_html(self)
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        if static_mode():
+            return {"text/html": self.static_html(), "text/plain": repr(self)}
+        return self.widget._repr_mimebundle_(include=include, exclude=exclude)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+
+def png_data_url(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
