@@ -48,7 +48,9 @@ def finite_array(name: str, value, *, ndim: int | None = None, shape=None) -> np
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"`{name}` must be {ndim}-dimensional; got shape {arr.shape}")
     if shape is not None:
-        if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
+        if arr.ndim != len(shape) or any(
+            s is not None and s != a for s, a in zip(shape, arr.shape)
+        ):
             want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
             raise ValueError(f"`{name}` must have shape {want}; got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

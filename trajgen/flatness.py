@@ -146,7 +146,9 @@ class UnicycleTrajectory:
         """The ``derivative``-th derivative of (x, y) at ``t``; shape ``np.shape(t) + (2,)``."""
         t = finite_array("t", t)
         if np.any(t < -1e-12) or np.any(t > self.T * (1 + 1e-12)):
-            raise ValueError(f"`t` must lie in [0, T] = [0, {self.T:g}]; got {t.min():g}..{t.max():g}")
+            raise ValueError(
+                f"`t` must lie in [0, T] = [0, {self.T:g}]; got {t.min():g}..{t.max():g}"
+            )
         seg = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.coeffs) - 1)
         out = np.empty(t.shape + (2,))
         for i in np.unique(seg):
@@ -164,10 +166,20 @@ class UnicycleTrajectory:
         """
         t = np.asarray(t, dtype=float)
         p, v, a = (self.flat(t, k) for k in range(3))
-        theta, V, omega = flat_to_state_input(v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min)
+        theta, V, omega = flat_to_state_input(
+            v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min
+        )
         return UnicycleState(
-            t=t, x=p[..., 0], y=p[..., 1], xd=v[..., 0], yd=v[..., 1], xdd=a[..., 0],
-            ydd=a[..., 1], theta=theta, V=V, omega=omega,
+            t=t,
+            x=p[..., 0],
+            y=p[..., 1],
+            xd=v[..., 0],
+            yd=v[..., 1],
+            xdd=a[..., 0],
+            ydd=a[..., 1],
+            theta=theta,
+            V=V,
+            omega=omega,
         )
 
     def sample(self, n: int = 401) -> UnicycleState:

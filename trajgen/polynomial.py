@@ -75,7 +75,9 @@ def boundary_coeffs(start, end, T) -> np.ndarray:
     end = finite_array("end", end)
     T = positive("T", T)
     if start.ndim not in (1, 2) or start.shape[0] == 0:
-        raise ValueError(f"`start` must be a non-empty list of derivatives; got shape {start.shape}")
+        raise ValueError(
+            f"`start` must be a non-empty list of derivatives; got shape {start.shape}"
+        )
     if end.ndim not in (1, 2) or end.shape[0] == 0:
         raise ValueError(f"`end` must be a non-empty list of derivatives; got shape {end.shape}")
     if start.shape[1:] != end.shape[1:]:

@@ -83,7 +83,7 @@ def min_duration_for_speed(distance, v_max, law: str = "cubic") -> float:
 
 
 def retime_coeffs(coeffs, k) -> np.ndarray:
-    """Coefficients (increasing powers) of ``p(t / k)``: the same curve on a ``k`` times longer clock.
+    """Coefficients (increasing powers) of ``p(t / k)``: the same curve, ``k`` times slower.
 
     ``a_i`` becomes ``a_i / k**i``, so the d-th derivative scales by ``1/k**d``.
     """
@@ -116,7 +116,9 @@ def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
     lo, hi = t[max(i - 1, 0)], t[min(i + 1, n - 1)]
     if hi > lo:
         res = minimize_scalar(
-            lambda s: -float(f(traj.evaluate(s))), bounds=(lo, hi), method="bounded",
+            lambda s: -float(f(traj.evaluate(s))),
+            bounds=(lo, hi),
+            method="bounded",
             options={"xatol": 1e-10 * max(traj.T, 1.0)},
         )
         if -res.fun > vals[i]:
@@ -149,7 +151,7 @@ class LimitReport:
 
 
 def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
-    """Peak ``V`` and peak ``|omega|`` over [0, T] compared with ``v_max`` [m/s], ``omega_max`` [rad/s]."""
+    """Peak ``V`` and ``|omega|`` over [0, T] against ``v_max`` [m/s] and ``omega_max`` [rad/s]."""
     v_max, omega_max = positive("v_max", v_max), positive("omega_max", omega_max)
     pv, tv = _peak(traj, lambda s: s.V)
     pw, tw = _peak(traj, lambda s: np.abs(s.omega))

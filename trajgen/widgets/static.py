@@ -20,7 +20,8 @@ _SCRIPT = """
   var img = root.querySelector('img.tg-frame'), range = root.querySelector('input'),
       label = root.querySelector('.tg-value'), button = root.querySelector('button'), timer = null;
   function show(i) {
-    img.src = frames.src[i]; img.alt = frames.alt[i]; range.value = i; label.textContent = frames.label[i];
+    img.src = frames.src[i]; img.alt = frames.alt[i];
+    range.value = i; label.textContent = frames.label[i];
   }
   range.addEventListener('input', function () { show(+range.value); });
   button.addEventListener('click', function () {
@@ -28,7 +29,9 @@ _SCRIPT = """
     button.textContent = '\\u275A\\u275A Pause';
     timer = setInterval(function () {
       var i = (+range.value + 1) %% frames.src.length; show(i);
-      if (i === frames.src.length - 1) { clearInterval(timer); timer = null; button.textContent = '\\u25B6 Play'; }
+      if (i === frames.src.length - 1) {
+        clearInterval(timer); timer = null; button.textContent = '\\u25B6 Play';
+      }
     }, 150);
   });
   show(0);
@@ -43,7 +46,7 @@ def _label(name: str, value) -> str:
 
 
 def static_figure_html(figure) -> str:
-    """HTML for ``figure`` (an :class:`~trajgen.widgets.base.InteractiveFigure`) without a kernel."""
+    """HTML for ``figure`` (an :class:`~trajgen.widgets.base.InteractiveFigure`), no kernel."""
     name = figure.main_control
     default = figure.params
     alt = figure.alt or type(figure).__name__
