@@ -46,6 +46,36 @@ COLORS = {
 DPI = 80
 
 
+def slider(
+    description: str, value: float, lo: float, hi: float, step: float = 0.1, fmt: str = ".2f"
+) -> W.FloatSlider:
+    """The course's float slider: live updates while dragging, readable label."""
+    return W.FloatSlider(
+        value=value,
+        min=lo,
+        max=hi,
+        step=step,
+        description=description,
+        continuous_update=True,
+        readout_format=fmt,
+        style={"description_width": "initial"},
+    )
+
+
+def pose_controls(
+    prefix: str, label: str, x: float, y: float, theta_deg: float, lim: float = 6.0
+) -> dict[str, W.FloatSlider]:
+    """Sliders ``{prefix}_x``, ``{prefix}_y`` [m] and ``{prefix}_theta`` [deg] for one pose.
+
+    Headings are shown in degrees (easier to set by hand); models convert to radians.
+    """
+    return {
+        f"{prefix}_x": slider(f"{label} x", x, -lim, lim),
+        f"{prefix}_y": slider(f"{label} y", y, -lim, lim),
+        f"{prefix}_theta": slider(f"{label} θ [°]", theta_deg, -180, 180, 5, ".0f"),
+    }
+
+
 def static_mode() -> bool:
     """True while building the static book: figures render as HTML without controls."""
     return os.environ.get("TRAJGEN_STATIC", "") not in ("", "0")

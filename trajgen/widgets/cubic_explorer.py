@@ -4,24 +4,10 @@ from __future__ import annotations
 
 import html
 
-import ipywidgets as W
 import numpy as np
 
-from .base import COLORS, InteractiveFigure, add_message, show_message
+from .base import COLORS, InteractiveFigure, add_message, show_message, slider
 from .models.cubic_explorer import cubic_explorer_frame
-
-
-def _slider(description, value, lo, hi, step=0.1):
-    return W.FloatSlider(
-        value=value,
-        min=lo,
-        max=hi,
-        step=step,
-        description=description,
-        continuous_update=True,
-        readout_format=".2f",
-        style={"description_width": "initial"},
-    )
 
 
 class CubicExplorer(InteractiveFigure):
@@ -36,11 +22,11 @@ class CubicExplorer(InteractiveFigure):
 
     def make_controls(self):
         return {
-            "x0": _slider("x(0)", 0.0, -5, 5),
-            "xdot0": _slider("ẋ(0)", 1.0, -3, 3),
-            "xf": _slider("x(T)", 4.0, -5, 5),
-            "xdotf": _slider("ẋ(T)", 0.0, -3, 3),
-            "T": _slider("T [s]", 2.0, 0.0, 6.0, 0.05),
+            "x0": slider("x(0)", 0.0, -5, 5),
+            "xdot0": slider("ẋ(0)", 1.0, -3, 3),
+            "xf": slider("x(T)", 4.0, -5, 5),
+            "xdotf": slider("ẋ(T)", 0.0, -3, 3),
+            "T": slider("T [s]", 2.0, 0.0, 6.0, 0.05),
         }
 
     def static_values(self):
