@@ -4,7 +4,10 @@ author: The trajectory-generation course
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [.venv, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, README.md, "**.ipynb_checkpoints"]
+bibtex_bibfiles:
+  - references.bib
+
+exclude_patterns: [.venv, .pytest_cache, .ruff_cache, .hypothesis, .git, test-artifacts, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, README.md, "**.ipynb_checkpoints"]
 
 execute:
   # Figures render as static HTML in the book (TRAJGEN_STATIC=1, set by `make book`).

@@ -4,3 +4,6 @@ parts:
   - caption: The lesson
     chapters:
       - file: chapters/02_polynomials
+  - caption: Reference
+    chapters:
+      - file: bibliography
