@@ -169,7 +169,7 @@ class UnicycleTrajectory:
         theta, V, omega = flat_to_state_input(
             v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min
         )
-        return UnicycleState(
+        fields = dict(
             t=t,
             x=p[..., 0],
             y=p[..., 1],
@@ -181,6 +181,9 @@ class UnicycleTrajectory:
             V=V,
             omega=omega,
         )
+        if t.ndim == 0:  # a scalar time gives plain floats, like flat_to_state_input
+            fields = {k: float(val) for k, val in fields.items()}
+        return UnicycleState(**fields)
 
     def sample(self, n: int = 401) -> UnicycleState:
         """:meth:`evaluate` on ``n`` evenly spaced times covering [0, T]."""

@@ -1,0 +1,141 @@
+"""Unicycle flatness: recovery formulas, the homework numbers, the V = 0 singularity."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from trajgen import FlatnessSingularity, flat_to_state_input, plan_unicycle, pose_to_flat
+
+HOMEWORK = dict(start=(0, 0, -np.pi / 2, 0.5), goal=(5, 5, -np.pi / 2, 0.5), T=15)
+
+
+def test_homework_cubics():
+    tr = plan_unicycle(**HOMEWORK)
+    np.testing.assert_allclose(tr.ax, [0, 0, 1 / 15, -2 / 675], atol=1e-15)
+    np.testing.assert_allclose(tr.ay, [0, -1 / 2, 1 / 6, -1 / 135], atol=1e-15)
+
+
+def test_homework_midpoint_and_ends():
+    tr = plan_unicycle(**HOMEWORK)
+    s = tr.evaluate(7.5)
+    assert s.V == pytest.approx(np.sqrt(13) / 4, rel=1e-12)
+    assert s.V == pytest.approx(0.901388, abs=1e-6)
+    assert s.theta == pytest.approx(0.982794, abs=1e-6)
+    assert s.omega == pytest.approx(0.0, abs=1e-12)
+    ends = tr.evaluate([0.0, 15.0])
+    np.testing.assert_allclose(ends.omega, [4 / 15, -4 / 15], atol=1e-12)
+    np.testing.assert_allclose(ends.V, [0.5, 0.5], atol=1e-12)
+    np.testing.assert_allclose(ends.theta, [-np.pi / 2, -np.pi / 2], atol=1e-12)
+
+
+def test_homework_turn_rate_peak_not_in_the_lesson():
+    s = plan_unicycle(**HOMEWORK).evaluate(np.linspace(0, 15, 30001))
+    i = np.argmax(np.abs(s.omega))
+    assert abs(s.omega[i]) == pytest.approx(1.569, abs=1e-3)
+    assert min(abs(s.t[i] - 1.4), abs(s.t[i] - 13.6)) < 0.05
+    assert s.V[i] == pytest.approx(0.186, abs=1e-3)
+
+
+def test_lesson_function_agrees():
+    def lesson(xd, yd, xdd, ydd):
+        V2 = xd * xd + yd * yd
+        return np.arctan2(yd, xd), np.sqrt(V2), (xd * ydd - yd * xdd) / V2
+
+    rng = np.random.default_rng(0)
+    args = rng.normal(size=(4, 50))
+    for got, want in zip(flat_to_state_input(*args), lesson(*args)):
+        np.testing.assert_allclose(got, want, rtol=1e-14)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-np.pi, np.pi), st.floats(0.3, 2)),
+    st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-np.pi, np.pi), st.floats(0.3, 2)),
+    st.floats(2, 20),
+)
+def test_integrating_recovered_inputs_reproduces_the_flat_outputs(start, goal, T):
+    tr = plan_unicycle(start, goal, T)
+    t = np.linspace(0, T, 2001)
+    s = tr.evaluate(t, v_min=0)
+    if s.V.min() < 0.05:  # too close to the singularity for an accurate integration
+        return
+    theta = np.unwrap(s.theta)
+
+    def rhs(tt, q):
+        V = np.interp(tt, t, s.V)
+        w = np.interp(tt, t, s.omega)
+        return [V * np.cos(q[2]), V * np.sin(q[2]), w]
+
+    sol = solve_ivp(
+        rhs,
+        (0, T),
+        [start[0], start[1], theta[0]],
+        t_eval=t,
+        rtol=1e-10,
+        atol=1e-10,
+        max_step=T / 500,
+    )
+    scale = np.ptp(s.x) + np.ptp(s.y) + 1
+    # the inputs are interpolated linearly between samples, hence the loose tolerance
+    np.testing.assert_allclose(sol.y[0], s.x, atol=2e-3 * scale)
+    np.testing.assert_allclose(sol.y[1], s.y, atol=2e-3 * scale)
+    # no side slip: velocity is along the heading
+    residual = s.xd * np.sin(s.theta) - s.yd * np.cos(s.theta)
+    np.testing.assert_allclose(residual, 0, atol=1e-9)
+
+
+def test_pose_to_flat_heading_south():
+    b = pose_to_flat(0, 0, -np.pi / 2, 0.5)
+    np.testing.assert_allclose(b, [[0, 0], [0, -0.5]], atol=1e-16)
+
+
+def test_singularity_is_reported_not_returned():
+    with pytest.raises(FlatnessSingularity, match=r"heading and turn rate are undefined"):
+        flat_to_state_input(0.0, 0.0, 1.0, 0.0)
+    with pytest.raises(FlatnessSingularity, match=r"first index 1"):
+        flat_to_state_input([1.0, 1e-9, 1.0], [0.0, 0.0, 0.0], 0.0, 0.0)
+    # rest-to-rest: the plan exists, but evaluating at the stopped ends is singular
+    tr = plan_unicycle((0, 0, 0, 0), (1, 1, 0, 0), 3)
+    assert tr.evaluate(1.5).V > 0
+    with pytest.raises(FlatnessSingularity):
+        tr.evaluate(0.0)
+
+
+def test_singularity_is_a_value_error_for_callers_that_catch_those():
+    assert issubclass(FlatnessSingularity, ValueError)
+
+
+def test_via_point_is_visited_with_continuous_velocity():
+    tr = plan_unicycle((0, 0, 0, 1), (4, 0, 0, 1), 6, via=(2, 2))
+    tv = tr.breaks[1]
+    np.testing.assert_allclose(tr.flat(tv), [2, 2], atol=1e-12)
+    np.testing.assert_allclose(tr.flat(tv - 1e-9, 1), tr.flat(tv + 1e-9, 1), atol=1e-6)
+    assert tr.T == 6
+
+
+@pytest.mark.parametrize(
+    "kwargs, exc, match",
+    [
+        (dict(start=(0, 0, 0, 0), goal=(0, 0, 1, 0), T=1), ValueError, r"`goal` must differ from"),
+        (dict(start=(0, 0, 0, 1), goal=(1, 0, 0, 1), T=-1), ValueError, r"`T` must be positive"),
+        (
+            dict(start=(0, 0, 0), goal=(1, 0, 0, 1), T=1),
+            ValueError,
+            r"`start` must have shape \(4\)",
+        ),
+        (dict(start=(0, 0, 0, -1), goal=(1, 0, 0, 1), T=1), ValueError, r"speed V must be >= 0"),
+        (dict(start=(0, 0, 0, 1), goal=(1, np.nan, 0, 1), T=1), ValueError, r"`goal` must contain"),
+        (dict(start=(0, 0, 0, 1), goal=(1, 0, 0, 1), T=1, via=(0, 0)), ValueError, r"`via` must"),
+    ],
+)
+def test_plan_errors(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        plan_unicycle(**kwargs)
+
+
+def test_evaluate_outside_the_horizon_is_an_error():
+    tr = plan_unicycle(**HOMEWORK)
+    with pytest.raises(ValueError, match=r"`t` must lie in \[0, T\] = \[0, 15\]"):
+        tr.evaluate(16)
