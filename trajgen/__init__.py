@@ -12,6 +12,15 @@ from .flatness import (
     plan_unicycle,
     pose_to_flat,
 )
+from .optimization import (
+    DirectSolution,
+    PiecewisePolynomial,
+    direct_min_effort,
+    effort_cost,
+    kkt_solve,
+    min_derivative_trajectory,
+    snap_cost_matrix,
+)
 from .polynomial import (
     boundary_coeffs,
     boundary_matrix,
@@ -33,15 +42,21 @@ from .timescaling import (
 )
 
 __all__ = [
+    "DirectSolution",
     "FlatnessSingularity",
     "LimitReport",
+    "PiecewisePolynomial",
     "UnicycleState",
     "UnicycleTrajectory",
     "boundary_coeffs",
     "boundary_matrix",
     "check_limits",
     "cubic_coeffs",
+    "direct_min_effort",
+    "effort_cost",
     "flat_to_state_input",
+    "kkt_solve",
+    "min_derivative_trajectory",
     "min_duration_for_speed",
     "plan_unicycle",
     "poly_deriv",
@@ -51,6 +66,7 @@ __all__ = [
     "required_stretch",
     "retime",
     "retime_coeffs",
+    "snap_cost_matrix",
     "straight_line_peak_speed",
     "timing_law",
     "timing_law_peaks",
