@@ -187,6 +187,8 @@ class InteractiveFigure:
         self.readout = W.HTML()
         self.throttle = Throttle(self.redraw)
         self.redraw()
+        # The layout solver dominates a draw; solve it once for the first frame, then keep it.
+        self.fig.set_layout_engine("none")
         for w in self.controls.values():
             w.observe(self._on_change, names="value")
 
