@@ -62,6 +62,26 @@ def slider(
     )
 
 
+def log_slider(
+    description: str, value: float, lo_exp: float, hi_exp: float, step: float = 0.05
+) -> W.FloatLogSlider:
+    """A slider over ``10**lo_exp .. 10**hi_exp`` for weights that matter by orders of magnitude.
+
+    As in ipywidgets, ``min``/``max``/``step`` are exponents; ``value`` is the number itself.
+    """
+    return W.FloatLogSlider(
+        value=value,
+        base=10,
+        min=lo_exp,
+        max=hi_exp,
+        step=step,
+        description=description,
+        continuous_update=True,
+        readout_format=".3g",
+        style={"description_width": "initial"},
+    )
+
+
 def pose_controls(
     prefix: str, label: str, x: float, y: float, theta_deg: float, lim: float = 6.0
 ) -> dict[str, W.FloatSlider]:
