@@ -23,7 +23,7 @@ def test_throttle_coalesces_a_burst_and_draws_the_last_state():
         state["drawn"].append(state["value"])
 
     async def burst():
-        th = Throttle(draw, min_interval=0.05)
+        th = Throttle(draw, gap=0.05)
         for i in range(60):  # 60 changes at about 600 per second
             state["value"] = i
             th.request()

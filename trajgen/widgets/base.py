@@ -138,20 +138,19 @@ def render_png(fig: Figure, dpi: int = DPI) -> bytes:
 
 
 class Throttle:
-    """Coalesce draw requests: at most one draw per ``interval``, and the last state always drawn.
+    """Coalesce draw requests so that a burst of slider events draws the newest state promptly.
 
-    Inside a running event loop (the kernel) a request during the quiet period schedules one
-    trailing draw; further requests before it fires are absorbed, since the draw reads the
-    newest control values. Outside a loop (plain scripts, tests) it draws at once.
-
-    The interval adapts to the measured draw time, so a slow figure is not asked to draw
-    faster than it can.
+    Inside a running event loop (the kernel) a request arriving less than ``gap`` seconds after
+    the previous draw *finished* schedules one trailing draw; requests before it fires are
+    absorbed, since the draw reads the newest control values. The gap after each draw lets the
+    kernel drain the queued events, so draws never pile up (at most one per draw time), and the
+    final value is on screen within one draw time plus ``gap`` of the last event. Outside a
+    loop (plain scripts, tests) it draws at once.
     """
 
-    def __init__(self, draw: Callable[[], None], min_interval: float = 0.03):
+    def __init__(self, draw: Callable[[], None], gap: float = 0.03):
         self._draw = draw
-        self.min_interval = min_interval
-        self.interval = min_interval
+        self.gap = gap
         self._last = -float("inf")
         self._pending = None
         self.draws = 0
@@ -164,7 +163,7 @@ class Throttle:
             return
         if self._pending is not None:
             return
-        wait = self._last + self.interval - time.perf_counter()
+        wait = self._last + self.gap - time.perf_counter()
         if wait <= 0:
             self._run()
         else:
@@ -172,12 +171,9 @@ class Throttle:
 
     def _run(self) -> None:
         self._pending = None
-        start = time.perf_counter()
         self._draw()
-        end = time.perf_counter()
         self.draws += 1
-        self._last = end
-        self.interval = max(self.min_interval, end - start)
+        self._last = time.perf_counter()
 
 
 class InteractiveFigure:
