@@ -1,0 +1,505 @@
+"""Open loop and closed loop: executing a trajectory on a disturbed unicycle.
+
+The lesson's chapter 9. A planned trajectory is open loop: a function of time only. Here it is
+executed three ways on a unicycle that a seeded disturbance pushes each step:
+
+* :func:`open_loop` replays the planned ``V(t), omega(t)`` and ignores where the robot is;
+* :class:`TrackingController` compares the measured pose with the reference and corrects
+  (the two-layer architecture: a reference plus a tracker);
+* :func:`receding_horizon` re-plans a flat trajectory from the measured pose every tick and
+  executes only its first slice.
+
+:func:`compare_open_closed` runs all three on the same disturbance, for the chapter's figure.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import finite_array, nonnegative, positive
+from .flatness import UnicycleTrajectory, plan_unicycle
+
+#: Below this speed [m/s] a reference is treated as stopped (heading from the acceleration).
+_V_STOP = 1e-9
+
+
+def _steps(T, dt):
+    """Number of steps and the step [s]: ``n = ceil(T / dt)``, step ``T / n <= dt``."""
+    T, dt = positive("T", T), positive("dt", dt)
+    if dt > T:
+        raise ValueError(f"`dt` must be <= T = {T:g}; got {dt:g}")
+    n = int(np.ceil(T / dt - 1e-9))
+    return n, T / n
+
+
+def _check_traj(traj):
+    if not (hasattr(traj, "flat") and hasattr(traj, "T")):
+        raise TypeError(
+            "`traj` must be a trajectory with .flat(t, k) and .T (e.g. from plan_unicycle); "
+            f"got {type(traj).__name__}"
+        )
+    return traj
+
+
+def reference_at(traj, t):
+    """Pose and inputs of a flat-output trajectory at one time, safe where it stops.
+
+    Parameters
+    ----------
+    traj : UnicycleTrajectory
+        Anything with ``.flat(t, k)`` (k-th derivative of (x, y)) and ``.T``.
+    t : float
+        Time [s]; clipped to [0, T].
+
+    Returns
+    -------
+    ndarray, shape (5,)
+        ``(x, y, theta, V, omega)`` [m, m, rad, m/s, rad/s]. Where the speed is zero the
+        heading is that of the acceleration (the direction the robot is about to move) and
+        omega is 0, instead of the undefined 0/0.
+    """
+    t = min(max(float(t), 0.0), traj.T)
+    p = traj.flat(t, 0)
+    v = traj.flat(t, 1)
+    a = traj.flat(t, 2)
+    V = float(np.hypot(v[0], v[1]))
+    if V > _V_STOP:
+        theta = float(np.arctan2(v[1], v[0]))
+        omega = float((v[0] * a[1] - v[1] * a[0]) / V**2)
+    else:
+        theta, omega = float(np.arctan2(a[1], a[0])), 0.0
+    return np.array([p[0], p[1], theta, V, omega])
+
+
+def unicycle_step(pose, V, omega, h) -> np.ndarray:
+    """Exact unicycle motion over ``h`` seconds with ``V`` and ``omega`` held constant.
+
+    The robot moves along a circular arc (a straight line when omega = 0). Written with
+    ``sinc`` so it stays exact and smooth as omega -> 0::
+
+        chord = V h sinc(omega h / 2),  direction = theta + omega h / 2
+
+    Parameters
+    ----------
+    pose : array_like, shape (3,)
+        ``(x, y, theta)`` [m, m, rad].
+    V, omega : float
+        Speed [m/s] and turn rate [rad/s].
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
+    x, y, th = pose
+    half = 0.5 * omega * h
+    chord = V * h * np.sinc(half / np.pi)  # np.sinc(x) = sin(pi x) / (pi x)
+    mid = th + half
+    return np.array([x + chord * np.cos(mid), y + chord * np.sin(mid), th + omega * h])
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A seeded push on the pose after every step: a steady drift plus random kicks.
+
+    Over a step of ``h`` seconds the pose moves by ``bias * h`` plus Gaussian noise with
+    standard deviations ``sigma_xy sqrt(h)`` (x and y) and ``sigma_theta sqrt(h)`` (theta), so
+    the effect does not depend on the step size (a random walk with drift).
+
+    Parameters
+    ----------
+    sigma_xy : float
+        Noise intensity on x and y [m / sqrt(s)], >= 0.
+    sigma_theta : float
+        Noise intensity on the heading [rad / sqrt(s)], >= 0.
+    seed : int
+        Seed of :func:`numpy.random.default_rng`: the same seed gives the same pushes, so every
+        controller meets the same disturbance and a run can be repeated.
+    bias : array_like, shape (3,)
+        Steady drift ``(vx, vy, omega)`` [m/s, m/s, rad/s], e.g. a side wind.
+    """
+
+    sigma_xy: float = 0.0
+    sigma_theta: float = 0.0
+    seed: int = 0
+    bias: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "sigma_xy", nonnegative("sigma_xy", self.sigma_xy))
+        object.__setattr__(self, "sigma_theta", nonnegative("sigma_theta", self.sigma_theta))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral):
+            raise TypeError(
+                f"`seed` must be an integer; got {type(self.seed).__name__} {self.seed!r}"
+            )
+        if self.seed < 0:
+            raise ValueError(f"`seed` must be >= 0; got {self.seed}")
+        bias = finite_array("bias", self.bias, shape=(3,))
+        object.__setattr__(self, "bias", tuple(float(b) for b in bias))
+
+    def pushes(self, n: int, h: float) -> np.ndarray:
+        """The pushes of ``n`` steps of ``h`` seconds, shape (n, 3); the same for the same seed."""
+        h = positive("h", h)
+        rng = np.random.default_rng(self.seed)
+        sigma = np.array([self.sigma_xy, self.sigma_xy, self.sigma_theta])
+        return np.asarray(self.bias) * h + rng.standard_normal((n, 3)) * sigma * np.sqrt(h)
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """A simulated run.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n + 1,)
+        Times [s].
+    poses : ndarray, shape (n + 1, 3)
+        ``(x, y, theta)`` at each time, after that step's push; theta is not wrapped.
+    inputs : ndarray, shape (n, 2)
+        ``(V, omega)`` commanded over each step.
+    pushes : ndarray, shape (n, 3)
+        What the disturbance added after each step (zeros without one).
+    plans : list of UnicycleTrajectory
+        For receding horizon, the plan made at each tick (empty otherwise).
+    """
+
+    t: np.ndarray
+    poses: np.ndarray
+    inputs: np.ndarray
+    pushes: np.ndarray
+    plans: list = field(default_factory=list)
+
+    def final_error(self, goal) -> float:
+        """Distance [m] from the final position to ``goal`` (x, y, ...; extra entries ignored)."""
+        goal = finite_array("goal", goal, ndim=1)
+        if len(goal) < 2:
+            raise ValueError(f"`goal` must have at least (x, y); got shape {goal.shape}")
+        return float(np.hypot(*(self.poses[-1, :2] - goal[:2])))
+
+    def deviation(self, traj) -> np.ndarray:
+        """Distance [m] from the reference position at every time, shape (n + 1,)."""
+        traj = _check_traj(traj)
+        ref = traj.flat(np.clip(self.t, 0.0, traj.T), 0)
+        return np.hypot(*(self.poses[:, :2] - ref).T)
+
+
+def simulate_unicycle(pose0, controller, T, dt, disturbance: Disturbance | None = None) -> Rollout:
+    """Run a controller on the unicycle, integrating each step exactly.
+
+    At each step ``k`` the controller sees ``(t_k, pose_k)`` and returns ``(V, omega)``; they
+    are held over the step (sample and hold) and the pose moves along the exact arc
+    (:func:`unicycle_step`); then the disturbance pushes it.
+
+    Parameters
+    ----------
+    pose0 : array_like, shape (3,)
+        Initial ``(x, y, theta)`` [m, m, rad].
+    controller : callable
+        ``controller(t, pose) -> (V, omega)`` with ``t`` [s], ``pose`` an ndarray (3,).
+    T : float
+        Duration [s], > 0.
+    dt : float
+        Largest step [s], 0 < dt <= T. The step used is ``T / ceil(T / dt)`` so the run ends
+        exactly at T.
+    disturbance : Disturbance, optional
+        Pushes after each step; None for a perfect world.
+
+    Returns
+    -------
+    Rollout
+    """
+    pose = finite_array("pose0", pose0, shape=(3,))
+    if not callable(controller):
+        raise TypeError(
+            f"`controller` must be callable (t, pose) -> (V, omega); got {controller!r}"
+        )
+    n, h = _steps(T, dt)
+    if disturbance is not None and not isinstance(disturbance, Disturbance):
+        raise TypeError(
+            f"`disturbance` must be a Disturbance or None; got {type(disturbance).__name__}"
+        )
+    pushes = np.zeros((n, 3)) if disturbance is None else disturbance.pushes(n, h)
+    t = np.arange(n + 1) * h
+    poses = np.empty((n + 1, 3))
+    inputs = np.empty((n, 2))
+    poses[0] = pose
+    for k in range(n):
+        u = np.asarray(controller(float(t[k]), poses[k].copy()), dtype=float)
+        if u.shape != (2,) or not np.all(np.isfinite(u)):
+            raise ValueError(
+                f"`controller` must return two finite numbers (V, omega); got {u.tolist()} "
+                f"at t = {t[k]:g}"
+            )
+        inputs[k] = u
+        poses[k + 1] = unicycle_step(poses[k], u[0], u[1], h) + pushes[k]
+    return Rollout(t=t, poses=poses, inputs=inputs, pushes=pushes)
+
+
+def open_loop(traj):
+    """A controller that replays the trajectory's ``V(t), omega(t)`` and ignores the pose.
+
+    Parameters
+    ----------
+    traj : UnicycleTrajectory
+        The plan. After ``traj.T`` the robot stops (V = omega = 0).
+
+    Returns
+    -------
+    callable
+        ``(t, pose) -> (V, omega)``.
+    """
+    traj = _check_traj(traj)
+
+    def controller(t, pose):
+        if t > traj.T:
+            return 0.0, 0.0
+        _, _, _, V, omega = reference_at(traj, t)
+        return V, omega
+
+    return controller
+
+
+class TrackingController:
+    """Closed-loop tracker of a reference trajectory (the classical unicycle tracking law).
+
+    The error is expressed in the robot's frame, with the reference pose ``(x_r, y_r,
+    theta_r)``::
+
+        e_x     =  cos(theta) (x_r - x) + sin(theta) (y_r - y)    (ahead)
+        e_y     = -sin(theta) (x_r - x) + cos(theta) (y_r - y)    (to the left)
+        e_theta =  theta_r - theta, wrapped to (-pi, pi]
+
+    and the commands add corrections to the reference inputs ``V_r, omega_r``::
+
+        V     = V_r cos(e_theta) + kx e_x
+        omega = omega_r + V_r (ky e_y + ktheta sin(e_theta))
+
+    With positive gains and a reference that keeps moving, the error decays (Kanayama et al.,
+    1990). After ``traj.T`` the reference holds its final pose with ``V_r = omega_r = 0``.
+
+    Parameters
+    ----------
+    traj : UnicycleTrajectory
+        The reference.
+    kx : float
+        Along-track gain [1/s], >= 0.
+    ky : float
+        Cross-track gain [1/m^2], >= 0.
+    ktheta : float
+        Heading gain [1/m], >= 0.
+    """
+
+    def __init__(self, traj, kx: float = 2.0, ky: float = 8.0, ktheta: float = 4.0):
+        self.traj = _check_traj(traj)
+        self.kx = nonnegative("kx", kx)
+        self.ky = nonnegative("ky", ky)
+        self.ktheta = nonnegative("ktheta", ktheta)
+
+    def errors(self, t, pose) -> np.ndarray:
+        """``(e_x, e_y, e_theta)`` of ``pose`` against the reference at ``t``, shape (3,)."""
+        xr, yr, thr, _, _ = reference_at(self.traj, t)
+        x, y, th = pose
+        c, s = np.cos(th), np.sin(th)
+        dx, dy = xr - x, yr - y
+        return np.array([c * dx + s * dy, -s * dx + c * dy, np.angle(np.exp(1j * (thr - th)))])
+
+    def __call__(self, t, pose):
+        _, _, _, Vr, wr = reference_at(self.traj, t)
+        if t > self.traj.T:
+            Vr, wr = 0.0, 0.0
+        ex, ey, eth = self.errors(t, pose)
+        V = Vr * np.cos(eth) + self.kx * ex
+        omega = wr + Vr * (self.ky * ey + self.ktheta * np.sin(eth))
+        return float(V), float(omega)
+
+
+class _RecedingHorizon:
+    """A controller that re-plans every tick from the measured pose (used by
+    :func:`receding_horizon`).
+
+    At time ``t`` it fits ``plan_unicycle((x, y, theta, V_c), goal, T - t)`` from the measured
+    pose (over at least ``min_horizon``, see :meth:`target`), with ``V_c`` the speed it is
+    currently commanding, kept at least ``v_floor``: at V = 0 the flat map is singular and the
+    plan would lose the measured heading. It returns that plan's inputs at its start. Called
+    once per step, in order.
+
+    Parameters
+    ----------
+    goal : array_like, shape (4,)
+        ``(x, y, theta, V)`` to reach at ``T``.
+    T : float
+        Time [s] at which the goal is due.
+    h : float
+        Step [s] of the simulation that calls it.
+    v0 : float
+        Commanded speed at the start [m/s].
+    min_horizon : float
+        Shortest re-planning horizon [s]; near the end the plan would otherwise shrink to
+        nothing and demand huge inputs.
+    v_floor : float
+        Smallest speed [m/s] used as the plan's starting speed.
+    """
+
+    def __init__(self, goal, T, h, v0, min_horizon, v_floor):
+        self.goal = np.asarray(goal, dtype=float)
+        self.T, self.h = float(T), float(h)
+        self.v_cmd = float(v0)
+        self.min_horizon, self.v_floor = float(min_horizon), float(v_floor)
+        self.plans: list[UnicycleTrajectory] = []
+
+    def target(self, t):
+        """Horizon [s] and goal pose of the plan made at ``t``.
+
+        Normally the goal over the remaining time. When that is shorter than ``min_horizon``,
+        the plan looks ``min_horizon`` ahead, to where the goal's own motion (straight on at
+        the goal speed) would be by then, so that it still passes the goal at ``T``.
+        """
+        remaining = self.T - t
+        horizon = max(remaining, self.min_horizon)
+        x, y, th, V = self.goal
+        ahead = V * (horizon - remaining)
+        return horizon, np.array([x + ahead * np.cos(th), y + ahead * np.sin(th), th, V])
+
+    def __call__(self, t, pose):
+        speed = max(self.v_cmd, self.v_floor)
+        horizon, target = self.target(t)
+        plan = plan_unicycle((pose[0], pose[1], pose[2], speed), target, horizon)
+        self.plans.append(plan)
+        _, _, _, _, omega = reference_at(plan, 0.0)
+        # Where the plan expects to be one tick later: the speed to start the next plan from.
+        self.v_cmd = reference_at(plan, self.h)[3]
+        return speed, omega
+
+
+def receding_horizon(
+    start,
+    goal,
+    T,
+    dt,
+    disturbance: Disturbance | None = None,
+    min_horizon: float = 1.0,
+    v_floor: float = 0.05,
+) -> Rollout:
+    """Receding-horizon execution: re-plan a flat trajectory from the measured pose each tick.
+
+    Each tick fits a cubic flat trajectory (:func:`~trajgen.flatness.plan_unicycle`) from the
+    measured pose and the current commanded speed to the goal over the remaining time (never
+    below ``min_horizon``), executes only its first slice of ``dt``, and repeats.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (4,)
+        ``(x, y, theta, V)`` [m, m, rad, m/s] at ``t = 0`` and ``t = T``.
+    T : float
+        Duration [s], > 0.
+    dt : float
+        Tick [s], 0 < dt <= T (the step used is ``T / ceil(T / dt)``).
+    disturbance : Disturbance, optional
+    min_horizon : float
+        Shortest planning horizon [s], > 0.
+    v_floor : float
+        Smallest starting speed of a plan [m/s], > 0.
+
+    Returns
+    -------
+    Rollout
+        With ``plans``: the plan made at each tick.
+    """
+    start = _check_pose("start", start)
+    goal = _check_pose("goal", goal)
+    n, h = _steps(T, dt)
+    min_horizon = positive("min_horizon", min_horizon)
+    v_floor = positive("v_floor", v_floor)
+    ctrl = _RecedingHorizon(goal, n * h, h, start[3], min_horizon, v_floor)
+    run = simulate_unicycle(start[:3], ctrl, T, dt, disturbance)
+    return Rollout(t=run.t, poses=run.poses, inputs=run.inputs, pushes=run.pushes, plans=ctrl.plans)
+
+
+def _check_pose(name, pose):
+    pose = finite_array(name, pose, shape=(4,))
+    if pose[3] < 0:
+        raise ValueError(f"`{name}` speed V must be >= 0 (no reversing); got {pose[3]}")
+    return pose
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Open loop, closed-loop tracking and receding horizon on the same disturbance.
+
+    Attributes
+    ----------
+    reference : UnicycleTrajectory
+        The plan from start to goal, what open loop replays and the tracker follows.
+    goal : ndarray, shape (4,)
+    open_loop, tracking, receding : Rollout
+    """
+
+    reference: UnicycleTrajectory
+    goal: np.ndarray
+    open_loop: Rollout
+    tracking: Rollout
+    receding: Rollout
+
+    @property
+    def final_errors(self) -> dict:
+        """Final distance to the goal [m] of each run: keys "open loop", "tracking",
+        "receding horizon"."""
+        return {
+            "open loop": self.open_loop.final_error(self.goal),
+            "tracking": self.tracking.final_error(self.goal),
+            "receding horizon": self.receding.final_error(self.goal),
+        }
+
+
+def compare_open_closed(
+    start,
+    goal,
+    T,
+    dt,
+    disturbance: Disturbance | None = None,
+    gains=(2.0, 8.0, 4.0),
+    min_horizon: float = 1.0,
+    v_floor: float = 0.05,
+) -> Comparison:
+    """Plan once, then run open loop, tracking and receding horizon under one disturbance.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (4,)
+        ``(x, y, theta, V)`` [m, m, rad, m/s]; the start speed must be positive (at V = 0 a
+        flat plan's initial heading follows its acceleration, not theta, and open loop would
+        start misaligned).
+    T : float
+        Duration [s], > 0.
+    dt : float
+        Step [s], 0 < dt <= T.
+    disturbance : Disturbance, optional
+        The same seeded pushes hit all three runs.
+    gains : (kx, ky, ktheta)
+        Of the :class:`TrackingController`.
+    min_horizon, v_floor : float
+        Of :func:`receding_horizon`.
+
+    Returns
+    -------
+    Comparison
+        ``.final_errors`` gives the three final distances to the goal.
+    """
+    start = _check_pose("start", start)
+    goal = _check_pose("goal", goal)
+    if start[3] <= 0:
+        raise ValueError(
+            f"`start` speed V must be positive, so that the plan leaves along theta; got {start[3]}"
+        )
+    gains = finite_array("gains", gains, shape=(3,))
+    ref = plan_unicycle(start, goal, T)
+    return Comparison(
+        reference=ref,
+        goal=goal,
+        open_loop=simulate_unicycle(start[:3], open_loop(ref), T, dt, disturbance),
+        tracking=simulate_unicycle(start[:3], TrackingController(ref, *gains), T, dt, disturbance),
+        receding=receding_horizon(start, goal, T, dt, disturbance, min_horizon, v_floor),
+    )
