@@ -1,0 +1,698 @@
+"""A real JupyterLab in Debian's Chromium, for the end-to-end tests in ``test_lab_e2e.py``.
+
+:class:`LabServer` runs ``jupyter lab`` on loopback with every Jupyter, IPython and matplotlib
+folder in a temporary directory, so nothing is read from or written to the user's home.
+:class:`LabBrowser` drives ``/usr/bin/chromium`` through Playwright (no downloaded browser) with a
+fresh profile and lets through only requests to 127.0.0.1. :class:`NotebookPage` is one notebook
+opened in its own page: wait for the kernel, run it, read its cells, find its figures and work
+their controls the way a person does.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = Path("/usr/bin/chromium")
+
+# Debian's wrapper does not add --disable-dev-shm-usage itself; the rest keep Chromium quiet
+# and offline. The resolver rule makes any name other than 127.0.0.1 unresolvable, so even
+# Chromium's own background requests cannot leave the machine.
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-dev-shm-usage",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
+]
+
+# Written as JupyterLab user settings in the temporary settings folder: no news prompt, no
+# update check, every cell kept in the page (windowing would drop off-screen cells from the
+# DOM) and no autosave (the notebooks are copies, but nothing should be written anyway).
+USER_SETTINGS = {
+    "@jupyterlab/apputils-extension/notification": {
+        "fetchNews": "false",
+        "checkForUpdates": False,
+    },
+    "@jupyterlab/notebook-extension/tracker": {"windowingMode": "none"},
+    "@jupyterlab/docmanager-extension/plugin": {"autosave": False},
+}
+
+# Folders the server, its kernels and matplotlib would otherwise take from the home directory.
+ISOLATED_DIRS = (
+    "JUPYTER_CONFIG_DIR",
+    "JUPYTER_DATA_DIR",
+    "JUPYTER_RUNTIME_DIR",
+    "IPYTHONDIR",
+    "MPLCONFIGDIR",
+    "JUPYTERLAB_SETTINGS_DIR",
+    "JUPYTERLAB_WORKSPACES_DIR",
+)
+
+# Generous waits: the machine is shared, so a slow moment must not fail a test. None of these
+# is an assertion about speed; they only bound how long a broken page can hang the run.
+SERVER_START_S = 90
+KERNEL_IDLE_S = 90
+RUN_ALL_S = 180
+FIGURE_CHANGE_S = 20
+SETTLE_QUIET_S = 0.6
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _children(pid: int) -> list[int]:
+    """Process ids of every descendant of ``pid`` (read from /proc)."""
+    parent_of = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        # The command name (field 2) may contain spaces; the parent id follows its ')'.
+        parent_of[int(entry.name)] = int(stat.rsplit(")", 1)[1].split()[1])
+    found, frontier = [], [pid]
+    while frontier:
+        p = frontier.pop()
+        kids = [c for c, pp in parent_of.items() if pp == p]
+        found += kids
+        frontier += kids
+    return found
+
+
+def copy_notebooks(dest: Path, folders=("chapters", "exercises")) -> Path:
+    """Copy the course's notebook folders into ``dest``, which the server then serves.
+
+    The committed notebooks stay untouched (and without outputs) whatever the page does.
+    """
+    for name in folders:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(
+                src, dest / name, ignore=shutil.ignore_patterns(".ipynb_checkpoints", "_build")
+            )
+    return dest
+
+
+class LabServer:
+    """``jupyter lab`` on 127.0.0.1 with its own configuration, data and runtime folders."""
+
+    def __init__(self, home: Path, notebook_dir: Path):
+        self.home = home
+        self.notebook_dir = notebook_dir
+        self.port = _free_port()
+        self.base_url = f"http://127.0.0.1:{self.port}"
+        self.log_path = home / "jupyter-lab.log"
+        self.proc: subprocess.Popen | None = None
+
+    def environment(self) -> dict[str, str]:
+        env = {k: v for k, v in os.environ.items() if not k.startswith(("JUPYTER", "IPYTHON"))}
+        for name in ISOLATED_DIRS:
+            folder = self.home / name.lower()
+            folder.mkdir(parents=True, exist_ok=True)
+            env[name] = str(folder)
+        env.pop("TRAJGEN_STATIC", None)  # the live figures, not the static-site form
+        env["PYTHONUNBUFFERED"] = "1"
+        return env
+
+    def write_settings(self, settings_dir: Path) -> None:
+        for plugin, values in USER_SETTINGS.items():
+            path = settings_dir / f"{plugin}.jupyterlab-settings"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(values, indent=2))
+
+    def command(self) -> list[str]:
+        return [
+            str(Path(sys.executable).with_name("jupyter")),
+            "lab",
+            "--no-browser",
+            "--ip=127.0.0.1",
+            f"--port={self.port}",
+            "--port-retries=0",
+            "--ServerApp.token=",
+            "--ServerApp.password=",
+            "--allow-root",
+            f"--ServerApp.root_dir={self.notebook_dir}",
+            "--LabApp.news_url=None",
+            "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+            "--LabApp.expose_app_in_browser=True",
+        ]
+
+    def start(self) -> LabServer:
+        env = self.environment()
+        self.write_settings(Path(env["JUPYTERLAB_SETTINGS_DIR"]))
+        log = open(self.log_path, "wb")  # noqa: SIM115 (kept open for the server's lifetime)
+        self.proc = subprocess.Popen(
+            self.command(),
+            cwd=self.notebook_dir,
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,  # its own process group, so stop() can end all of it
+        )
+        log.close()
+        deadline = time.monotonic() + SERVER_START_S
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"jupyter lab exited with {self.proc.returncode}:\n{self.log()}")
+            try:
+                with urllib.request.urlopen(self.base_url + "/api/status", timeout=2) as r:
+                    if r.status == 200:
+                        return self
+            except (urllib.error.URLError, OSError):
+                pass
+            time.sleep(0.2)
+        self.stop()
+        raise RuntimeError(f"jupyter lab did not answer within {SERVER_START_S} s:\n{self.log()}")
+
+    def log(self) -> str:
+        try:
+            return self.log_path.read_text(errors="replace")
+        except OSError:
+            return ""
+
+    def stop(self) -> None:
+        """End the server, its kernels (own sessions, so found by parentage) and its group."""
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        pid = self.proc.pid
+        kernels = _children(pid)
+        try:
+            os.killpg(pid, signal.SIGTERM)  # the server shuts its kernels down on SIGTERM
+        except ProcessLookupError:
+            pass
+        try:
+            self.proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(pid, signal.SIGKILL)
+            self.proc.wait(timeout=10)
+        for child in kernels:
+            try:
+                os.kill(child, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+def _local(url: str) -> bool:
+    return re.match(r"^(https?|wss?)://127\.0\.0\.1(:\d+)?(/|$)", url) is not None
+
+
+class LabBrowser:
+    """Debian's Chromium through Playwright, with a fresh profile and only loopback traffic."""
+
+    def __init__(self, profile_dir: Path):
+        self.profile_dir = profile_dir
+        self.blocked: list[str] = []
+        self._pw = None
+        self.context = None
+
+    def start(self) -> LabBrowser:
+        from playwright.sync_api import sync_playwright
+
+        self._pw = sync_playwright().start()
+        try:
+            self.context = self._pw.chromium.launch_persistent_context(
+                str(self.profile_dir),  # Playwright passes it as --user-data-dir
+                executable_path=str(CHROMIUM),
+                args=CHROMIUM_ARGS,
+                headless=True,
+                viewport={"width": 1400, "height": 1000},
+                service_workers="block",
+            )
+            self.context.route("**/*", self._route)
+            # Local websockets (the kernel's) are not routed at all; any other is closed.
+            self.context.route_web_socket(re.compile(r"^wss?://(?!127\.0\.0\.1[:/])"), self._ws)
+        except BaseException:
+            self.stop()
+            raise
+        return self
+
+    def _route(self, route) -> None:
+        url = route.request.url
+        if _local(url) or url.startswith(("data:", "blob:")):
+            route.continue_()
+        else:
+            self.blocked.append(url)
+            route.abort("blockedbyclient")
+
+    def _ws(self, ws) -> None:
+        self.blocked.append(ws.url)
+        ws.close()
+
+    def stop(self) -> None:
+        try:
+            if self.context is not None:
+                self.context.close()
+        finally:
+            self.context = None
+            if self._pw is not None:
+                self._pw.stop()
+                self._pw = None
+
+
+# --- in the page ------------------------------------------------------------------------------
+
+# The notebook panel for a path, through the application object that expose_app_in_browser puts
+# on window.
+_PANEL_JS = """
+(path) => Array.from(window.jupyterapp.shell.widgets('main'))
+    .find(w => w.context && w.context.path === path && w.content && w.content.widgets)
+"""
+
+_KERNEL_JS = f"""
+(path) => {{
+  const panel = ({_PANEL_JS})(path);
+  const kernel = panel && panel.sessionContext.session && panel.sessionContext.session.kernel;
+  const bar = document.querySelector('#jp-main-statusbar');
+  return {{
+    kernel: kernel ? kernel.status : null,
+    connection: kernel ? kernel.connectionStatus : null,
+    statusbar: bar ? bar.innerText : '',
+  }};
+}}
+"""
+
+_CELLS_JS = f"""
+(path) => {{
+  const panel = ({_PANEL_JS})(path);
+  return panel.content.widgets.map((cell, index) => {{
+    const m = cell.model;
+    const outputs = m.type === 'code' ? m.outputs.toJSON() : [];
+    return {{
+      index,
+      type: m.type,
+      tags: m.getMetadata('tags') || [],
+      source: m.sharedModel.getSource(),
+      execution_count: m.type === 'code' ? m.executionCount : null,
+      outputs: outputs.map(o => ({{
+        output_type: o.output_type,
+        name: o.name || null,
+        ename: o.ename || null,
+        evalue: o.evalue || null,
+        text: Array.isArray(o.text) ? o.text.join('') : (o.text || ''),
+        traceback: (o.traceback || []).join('\\n'),
+        mimes: Object.keys(o.data || {{}}),
+        plain: o.data && o.data['text/plain'] ? [].concat(o.data['text/plain']).join('') : '',
+        html: o.data && o.data['text/html'] ? [].concat(o.data['text/html']).join('') : '',
+      }})),
+      widget_views: cell.node.querySelectorAll(
+        '.jp-OutputArea-output .jupyter-widgets:not(.jupyter-widgets *)').length,
+      shown_errors: cell.node.querySelectorAll(
+        '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]').length,
+      shown_text: cell.model.type === 'code'
+        ? Array.from(cell.node.querySelectorAll('.jp-OutputArea-output'))
+            .map(e => e.innerText).join('\\n')
+        : '',
+    }};
+  }});
+}}
+"""
+
+# Every displayed widget that shows a picture (an ipywidgets Image or an ipympl canvas) is a
+# figure; each gets a data attribute so that Playwright can address it and its controls.
+_FIGURES_JS = f"""
+(path) => {{
+  const panel = ({_PANEL_JS})(path);
+  const found = [];
+  panel.content.widgets.forEach((cell, index) => {{
+    if (cell.model.type !== 'code') return;
+    cell.node.querySelectorAll('.jp-OutputArea-output').forEach(out => {{
+      if (!out.querySelector('.jupyter-widgets')) return;
+      if (!out.querySelector('img.widget-image, canvas')) return;
+      const id = `${{index}}-${{found.length}}`;
+      out.setAttribute('data-e2e-figure', id);
+      found.push({{id, cell: index}});
+    }});
+  }});
+  return found;
+}}
+"""
+
+# What a figure shows: a digest of every picture's bytes (the Image widget's blob, a canvas'
+# pixels) and the text of its HTML readouts. Only loaded pictures count.
+_STATE_JS = """
+async (el) => {
+  const hex = buf => Array.from(new Uint8Array(buf)).map(b => b.toString(16).padStart(2, '0'))
+      .join('');
+  const digest = async bytes => hex(await crypto.subtle.digest('SHA-256', bytes));
+  const pictures = [];
+  for (const img of el.querySelectorAll('img.widget-image')) {
+    if (!img.src || !img.complete || img.naturalWidth === 0) { pictures.push(null); continue; }
+    const r = await fetch(img.src);
+    pictures.push(await digest(await r.arrayBuffer()));
+  }
+  for (const c of el.querySelectorAll('canvas')) {
+    const url = c.toDataURL('image/png');
+    pictures.push(await digest(new TextEncoder().encode(url)));
+  }
+  const readout = Array.from(el.querySelectorAll('.widget-html, .widget-htmlmath'))
+      .map(e => e.innerText.trim()).join('\\n');
+  return {pictures, readout};
+}
+"""
+
+# The operable controls of a figure, in the order a reader meets them.
+_CONTROLS_JS = """
+(el) => {
+  const label = w => {
+    const l = w.querySelector('.widget-label');
+    return (l && l.innerText.trim()) || w.getAttribute('title') || '';
+  };
+  const controls = [];
+  const add = (kind, w, extra) => {
+    const n = controls.length;
+    w.setAttribute('data-e2e-control', String(n));
+    controls.push(Object.assign({index: n, kind, label: label(w)}, extra || {}));
+  };
+  el.querySelectorAll('.widget-slider').forEach(w => {
+    const h = w.querySelector('.noUi-handle');
+    if (!h) return;
+    add('slider', w, {
+      now: parseFloat(h.getAttribute('aria-valuenow')),
+      min: parseFloat(h.getAttribute('aria-valuemin')),
+      max: parseFloat(h.getAttribute('aria-valuemax')),
+      disabled: w.querySelector('.noUi-target[disabled]') !== null,
+    });
+  });
+  el.querySelectorAll('.widget-play').forEach(w => add('play', w));
+  el.querySelectorAll('.widget-toggle-buttons').forEach(w => add('toggle-buttons', w, {
+    options: Array.from(w.querySelectorAll('button')).map(b => b.innerText.trim()),
+  }));
+  el.querySelectorAll('.widget-toggle-button').forEach(w => add('toggle-button', w));
+  el.querySelectorAll('.widget-checkbox').forEach(w => add('checkbox', w));
+  el.querySelectorAll('.widget-dropdown').forEach(w => add('dropdown', w, {
+    options: Array.from(w.querySelectorAll('option')).map(o => o.innerText.trim()),
+  }));
+  el.querySelectorAll('.widget-radio-box').forEach(w => add('radio', w));
+  // Anything else that takes input is reported, so a new kind of control is not silently
+  // left untested.
+  const known = '.widget-slider, .widget-play, .widget-toggle-buttons, .widget-toggle-button, '
+      + '.widget-checkbox, .widget-dropdown, .widget-radio-box';
+  const other = Array.from(el.querySelectorAll(
+      '.widget-button, .widget-text, .widget-textarea, .widget-select, .widget-select-multiple, '
+      + '.widget-colorpicker, .widget-datepicker, .widget-combobox, .widget-tagsinput'))
+    .filter(w => !w.closest(known))
+    .map(w => w.className);
+  return {controls, other};
+}
+"""
+
+
+# What a person reads off a control: a slider's readout, the pressed toggle, the choice made.
+_VALUE_JS = """
+(w, kind) => {
+  if (kind === 'slider') {
+    const r = w.querySelector('.widget-readout');
+    return r ? r.innerText.trim() : w.querySelector('.noUi-handle').getAttribute('aria-valuenow');
+  }
+  if (kind === 'toggle-buttons') {
+    const b = w.querySelector('button.mod-active');
+    return b ? b.innerText.trim() : '';
+  }
+  if (kind === 'toggle-button') return w.classList.contains('mod-active') ? 'on' : 'off';
+  if (kind === 'checkbox') return w.querySelector('input').checked ? 'on' : 'off';
+  if (kind === 'dropdown') return w.querySelector('select').value;
+  if (kind === 'radio') {
+    const r = w.querySelector('input[type=radio]:checked');
+    return r ? r.value : '';
+  }
+  return '';
+}
+"""
+
+
+@dataclass
+class Operation:
+    """One control worked by hand and what the figure did in answer."""
+
+    control: str
+    action: str
+    before: str = ""
+    after: str = ""
+    picture_changed: bool = False
+    readout_changed: bool = False
+
+    def __str__(self) -> str:
+        moved = f" ({self.before} -> {self.after})" if self.before or self.after else ""
+        seen = ", ".join(
+            s
+            for s, ok in (("picture", self.picture_changed), ("readout", self.readout_changed))
+            if ok
+        )
+        return f"{self.control}: {self.action}{moved}; changed: {seen or 'nothing'}"
+
+
+@dataclass
+class FigureReport:
+    figure: str
+    has_readout: bool
+    operations: list[Operation] = field(default_factory=list)
+    other_inputs: list[str] = field(default_factory=list)
+
+
+class NotebookPage:
+    """One notebook open in its own JupyterLab page."""
+
+    def __init__(self, browser: LabBrowser, server: LabServer, path: str):
+        self.server = server
+        self.path = path
+        self.console: list[str] = []
+        self.page = browser.context.new_page()
+        self.page.on("console", lambda m: self.console.append(f"[{m.type}] {m.text}"))
+        self.page.on("pageerror", lambda e: self.console.append(f"[pageerror] {e}"))
+        self.page.set_default_timeout(30_000)
+        self.focus = None  # the figure being worked, shown in a failure screenshot
+
+    # -- opening and running ------------------------------------------------------------------
+    def open(self) -> None:
+        # A workspace of its own, so nothing from an earlier page is restored beside it.
+        workspace = re.sub(r"[^A-Za-z0-9]+", "-", self.path).strip("-")
+        self.page.goto(f"{self.server.base_url}/lab/workspaces/{workspace}/tree/{self.path}")
+        self.page.wait_for_function(
+            f"(path) => window.jupyterapp && ({_PANEL_JS})(path)",
+            arg=self.path,
+            timeout=KERNEL_IDLE_S * 1000,
+        )
+        self.wait_kernel_idle()
+
+    def kernel_state(self) -> dict:
+        return self.page.evaluate(_KERNEL_JS, self.path)
+
+    def wait_kernel_idle(self, timeout: float = KERNEL_IDLE_S) -> None:
+        """Idle as the status bar reads it, with a connected kernel behind it."""
+        deadline = time.monotonic() + timeout
+        state = {}
+        while time.monotonic() < deadline:
+            state = self.kernel_state()
+            if (
+                state["kernel"] == "idle"
+                and state["connection"] == "connected"
+                and re.search(r"\|\s*Idle\b", state["statusbar"])
+            ):
+                return
+            time.sleep(0.2)
+        raise AssertionError(f"{self.path}: kernel not idle after {timeout} s: {state}")
+
+    def run_all(self) -> bool:
+        """Run every cell (Run > Run All Cells) and wait until the kernel is idle again."""
+        ok = self.page.evaluate(
+            "async () => await window.jupyterapp.commands.execute('notebook:run-all-cells')"
+        )
+        self.wait_kernel_idle(RUN_ALL_S)
+        return bool(ok)
+
+    def run_each_cell(self) -> None:
+        """Run the cells one after another, as a student pressing Shift+Enter does.
+
+        Unlike Run All, this goes on past a cell that raises (an exercise stub).
+        """
+        n = self.page.evaluate(f"(path) => ({_PANEL_JS})(path).content.widgets.length", self.path)
+        for i in range(n):
+            self.page.evaluate(
+                f"""async ([path, i]) => {{
+                  const panel = ({_PANEL_JS})(path);
+                  panel.content.activeCellIndex = i;
+                  await window.jupyterapp.commands.execute('notebook:run-cell');
+                }}""",
+                [self.path, i],
+            )
+            self.wait_kernel_idle(RUN_ALL_S)
+
+    def cells(self) -> list[dict]:
+        return self.page.evaluate(_CELLS_JS, self.path)
+
+    def shutdown_kernel(self) -> None:
+        self.page.evaluate(
+            f"async (path) => {{ const p = ({_PANEL_JS})(path); "
+            "if (p) await p.sessionContext.shutdown(); }",
+            self.path,
+        )
+
+    def close(self) -> None:
+        try:
+            self.shutdown_kernel()
+        finally:
+            self.page.close()
+
+    # -- figures --------------------------------------------------------------------------------
+    def figures(self) -> list[dict]:
+        return self.page.evaluate(_FIGURES_JS, self.path)
+
+    def figure(self, fig_id: str):
+        return self.page.locator(f'[data-e2e-figure="{fig_id}"]')
+
+    def state(self, fig) -> dict:
+        return fig.evaluate(_STATE_JS)
+
+    def wait_rendered(self, fig, timeout: float = FIGURE_CHANGE_S) -> dict:
+        deadline = time.monotonic() + timeout
+        state = self.state(fig)
+        while time.monotonic() < deadline:
+            if state["pictures"] and None not in state["pictures"]:
+                return state
+            time.sleep(0.1)
+            state = self.state(fig)
+        raise AssertionError(f"figure never showed a picture: {state}")
+
+    def settle(self, fig) -> dict:
+        """Wait until the kernel is idle and the figure has stopped changing."""
+        self.wait_kernel_idle()
+        last, quiet_since = self.state(fig), time.monotonic()
+        deadline = time.monotonic() + FIGURE_CHANGE_S
+        while time.monotonic() < deadline:
+            time.sleep(0.15)
+            now = self.state(fig)
+            if now != last:
+                last, quiet_since = now, time.monotonic()
+            elif time.monotonic() - quiet_since >= SETTLE_QUIET_S:
+                break
+        return last
+
+    def wait_change(self, fig, before: dict, want_readout: bool) -> dict:
+        """Poll until the picture (and the readout, if wanted) differ from ``before``."""
+        deadline = time.monotonic() + FIGURE_CHANGE_S
+        now = before
+        while time.monotonic() < deadline:
+            now = self.state(fig)
+            pic = now["pictures"] != before["pictures"] and None not in now["pictures"]
+            text = now["readout"] != before["readout"]
+            if pic and (text or not want_readout):
+                return now
+            time.sleep(0.1)
+        return now
+
+    def controls(self, fig) -> dict:
+        return fig.evaluate(_CONTROLS_JS)
+
+    def operate(self, fig, control: dict, readout: bool) -> Operation:
+        """Work one control like a person, then record what changed in the figure."""
+        ctl = fig.locator(f'[data-e2e-control="{control["index"]}"]')
+        kind = control["kind"]
+        op = Operation(
+            control=f"{kind} {control['label']!r}" if control["label"] else kind, action=""
+        )
+        before = self.settle(fig)
+        op.before = ctl.evaluate(_VALUE_JS, kind)
+        if kind == "slider":
+            # Keyboard on the focused handle; at the top of its range it goes the other way.
+            handle = ctl.locator(".noUi-handle").first
+            now = float(handle.get_attribute("aria-valuenow"))
+            key = (
+                "ArrowLeft" if now >= float(handle.get_attribute("aria-valuemax")) else "ArrowRight"
+            )
+            handle.focus()
+            for _ in range(3):
+                handle.press(key)
+            op.action = f"3 x {key} on the focused handle"
+        elif kind == "play":
+            ctl.locator("button").first.click()  # the play/pause button
+            op.action = "click Play"
+        elif kind == "toggle-buttons":
+            buttons = ctl.locator("button")
+            target = next(i for i, t in enumerate(control["options"]) if t != op.before)
+            buttons.nth(target).click()
+            op.action = f"click {control['options'][target]!r}"
+        elif kind in ("toggle-button", "checkbox"):
+            ctl.locator("button, input").first.click()
+            op.action = "click"
+        elif kind == "dropdown":
+            select = ctl.locator("select")
+            values = select.locator("option").evaluate_all("os => os.map(o => o.value)")
+            select.select_option(next(v for v in values if v != select.input_value()))
+            op.action = "choose another option"
+        elif kind == "radio":
+            radios = ctl.locator("input[type=radio]")
+            for i in range(radios.count()):
+                if not radios.nth(i).is_checked():
+                    radios.nth(i).click()
+                    op.action = f"click option {i + 1}"
+                    break
+        now = self.wait_change(fig, before, want_readout=readout)
+        if kind == "play" and ctl.locator("button i.fa-pause").count():
+            ctl.locator("button").first.click()  # pause, so the next control starts still
+            op.action += ", then Pause"
+        op.after = ctl.evaluate(_VALUE_JS, kind)
+        op.picture_changed = now["pictures"] != before["pictures"]
+        op.readout_changed = now["readout"] != before["readout"]
+        return op
+
+    # -- failure evidence ---------------------------------------------------------------------
+    def save_evidence(self, folder: Path, name: str) -> list[Path]:
+        folder.mkdir(parents=True, exist_ok=True)
+        saved = []
+        shot = folder / f"{name}.png"
+        try:
+            if self.focus is not None:
+                self.focus.scroll_into_view_if_needed(timeout=5_000)
+            self.page.screenshot(path=str(shot), full_page=True)
+            saved.append(shot)
+        except Exception as exc:  # the page may be the thing that broke
+            self.console.append(f"[screenshot failed] {exc}")
+        log = folder / f"{name}.console.txt"
+        log.write_text("\n".join(self.console) + "\n")
+        saved.append(log)
+        try:
+            cells = folder / f"{name}.cells.json"
+            cells.write_text(json.dumps(self.cells(), indent=1))
+            saved.append(cells)
+        except Exception as exc:
+            log.write_text(log.read_text() + f"[cells unavailable] {exc}\n")
+        return saved
+
+
+def log_console_text(nb: NotebookPage) -> str:
+    """What the notebook's log console holds (widget callback tracebacks land there), or ""."""
+    title = nb.page.evaluate(
+        "() => { const i = document.querySelector('.jp-LogConsoleStatusItem [title]');"
+        " return i ? i.getAttribute('title') : ''; }"
+    )
+    m = re.search(r"(\d+) log entr", title or "")
+    if not m or int(m.group(1)) == 0:
+        return ""
+    nb.page.evaluate("() => window.jupyterapp.commands.execute('logconsole:open')")
+    panel = nb.page.locator(".jp-LogConsolePanel").first
+    panel.wait_for(state="attached")
+    return panel.inner_text()

@@ -1,0 +1,281 @@
+"""Every notebook in a real JupyterLab, driven in Debian's Chromium like a student would.
+
+Chapters: open, wait for the kernel, Run All, no cell shows an error; then every interactive
+figure (a displayed widget with a picture) has each of its controls worked by hand, keyboard on
+a slider handle, a click on a toggle or on Play, and the picture in the page must change, and
+its readout too where it has one. Exercises: run untouched; the self-check cells must print
+their "not done yet" feedback and the only tracebacks allowed are the stubs' NotImplementedError
+in cells tagged ``raises-exception``.
+
+One JupyterLab server and one browser serve all notebooks (session fixtures); both are shut
+down also when a test fails. The served notebooks are copies in a temporary folder, so the
+committed ones never get outputs. A failing test leaves a screenshot, the browser console and
+the cells as run in ``test-artifacts/lab/`` beside the test report.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from lab_helpers import (
+    CHROMIUM,
+    ROOT,
+    FigureReport,
+    LabBrowser,
+    LabServer,
+    NotebookPage,
+    copy_notebooks,
+    log_console_text,
+)
+
+CHAPTERS = sorted(ROOT.glob("chapters/*.ipynb"))
+EXERCISES = sorted(ROOT.glob("exercises/*.ipynb"))
+
+pytestmark = [pytest.mark.lab, pytest.mark.timeout(240)]
+
+STUB_TAG = "raises-exception"
+# autograder.check prints "Question 1.2 (cubic_coeffs): not done yet - ..." for an unfinished
+# answer; a self-check cell is one that calls check("<question id>", ...).
+CHECK_CALL = re.compile(r"""\bcheck\(\s*["']([^"']+)["']""")
+RENDER_WAIT_S = 30
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def _id(path: Path) -> str:
+    return _rel(path).removesuffix(".ipynb")
+
+
+@dataclass
+class Lab:
+    server: LabServer
+    browser: LabBrowser
+    artifacts: Path
+    summary: list[str]
+
+
+def _artifacts_dir(config) -> Path:
+    """``test-artifacts/lab`` beside the JUnit report when there is one, else in the repo."""
+    xml = getattr(config.option, "xmlpath", None)
+    base = Path(xml).resolve().parent if xml else ROOT
+    return base / "test-artifacts" / "lab"
+
+
+@pytest.fixture(scope="session")
+def lab(request) -> Lab:
+    if not CHROMIUM.exists():
+        pytest.fail(f"{CHROMIUM} is missing: run `bash scripts/ensure-chromium`")
+    home = Path(tempfile.mkdtemp(prefix="trajgen-lab-"))
+    request.addfinalizer(lambda: shutil.rmtree(home, ignore_errors=True))
+    artifacts = _artifacts_dir(request.config)
+    shutil.rmtree(artifacts, ignore_errors=True)  # only this run's evidence stays
+    notebooks = copy_notebooks(home / "notebooks")
+
+    server = LabServer(home, notebooks)
+    request.addfinalizer(server.stop)  # registered first, so it runs after the browser's
+    server.start()
+    browser = LabBrowser(home / "chromium-profile")
+    request.addfinalizer(browser.stop)
+    browser.start()
+
+    summary: list[str] = []
+
+    def write_summary():
+        if summary:
+            artifacts.mkdir(parents=True, exist_ok=True)
+            (artifacts / "operated.txt").write_text("\n".join(summary) + "\n")
+
+    request.addfinalizer(write_summary)
+    return Lab(server, browser, artifacts, summary)
+
+
+@contextmanager
+def opened(lab: Lab, path: Path):
+    """The notebook open in a fresh page; on failure its evidence is saved, always closed."""
+    nb = NotebookPage(lab.browser, lab.server, _rel(path))
+    blocked_before = len(lab.browser.blocked)
+    name = _id(path).replace("/", "__")
+    try:
+        yield nb
+        blocked = lab.browser.blocked[blocked_before:]
+        assert not blocked, f"the page asked for outside resources (blocked): {blocked}"
+    except BaseException:
+        nb.save_evidence(lab.artifacts, name)
+        (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
+        raise
+    finally:
+        nb.close()
+
+
+def _cell_problems(cells: list[dict], allow_stub_errors: bool) -> list[str]:
+    """Errors and warnings a reader would see, cell by cell (numbered from 1 as in the page)."""
+    problems = []
+    for c in cells:
+        if c["type"] != "code":
+            continue
+        where = f"cell {c['index'] + 1}"
+        if c["execution_count"] is None and c["source"].strip():
+            problems.append(f"{where} never ran")
+        stub = allow_stub_errors and STUB_TAG in c["tags"]
+        for o in c["outputs"]:
+            if o["output_type"] == "error":
+                if stub and o["ename"] == "NotImplementedError":
+                    continue
+                problems.append(f"{where} raised {o['ename']}: {o['evalue']}")
+            elif o["output_type"] == "stream" and o["name"] == "stderr":
+                problems.append(f"{where} wrote to stderr: {o['text'].strip()[:300]}")
+        errors_in_model = sum(o["output_type"] == "error" for o in c["outputs"]) + sum(
+            o["output_type"] == "stream" and o["name"] == "stderr" for o in c["outputs"]
+        )
+        if c["shown_errors"] > errors_in_model:
+            problems.append(f"{where} shows an error output the notebook model does not hold")
+    return problems
+
+
+def _wait_widgets_rendered(nb: NotebookPage) -> list[dict]:
+    """Every widget the kernel displayed is rendered in the page (none left "Loading...")."""
+    deadline = time.monotonic() + RENDER_WAIT_S
+    while True:
+        cells = nb.cells()
+        pending = []
+        for c in cells:
+            wanted = sum(
+                "application/vnd.jupyter.widget-view+json" in o["mimes"] for o in c["outputs"]
+            )
+            if c["widget_views"] < wanted or "Error displaying widget" in c["shown_text"]:
+                pending.append(f"cell {c['index'] + 1}: {c['shown_text'].strip()[:200]!r}")
+        if not pending:
+            return cells
+        if time.monotonic() > deadline:
+            raise AssertionError(f"widgets not rendered in the page: {pending}")
+        time.sleep(0.2)
+
+
+def _figure_name(cells: list[dict], index: int) -> str:
+    lines = [ln for ln in cells[index]["source"].strip().splitlines() if ln.strip()]
+    return f"cell {index + 1} `{lines[-1].strip() if lines else ''}`"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=_id)
+def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
+    with opened(lab, path) as nb:
+        t0 = time.monotonic()
+        nb.open()
+        t1 = time.monotonic()
+        finished = nb.run_all()
+        t2 = time.monotonic()
+        cells = nb.cells()
+        problems = _cell_problems(cells, allow_stub_errors=False)
+        assert not problems, f"{_rel(path)}:\n" + "\n".join(problems)
+        assert finished, f"{_rel(path)}: Run All did not finish"
+        cells = _wait_widgets_rendered(nb)
+
+        figures = nb.figures()
+        uses_widgets = any(c["type"] == "code" and "trajgen.widgets" in c["source"] for c in cells)
+        if uses_widgets:
+            assert figures, f"{_rel(path)} imports trajgen.widgets but shows no figure"
+
+        reports, failures = [], []
+        for f in figures:
+            fig = nb.figure(f["id"])
+            nb.focus = fig
+            report_name = _figure_name(cells, f["cell"])
+            start = nb.wait_rendered(fig)
+            found = nb.controls(fig)
+            report = FigureReport(
+                report_name, has_readout=bool(start["readout"]), other_inputs=found["other"]
+            )
+            reports.append(report)
+            usable = [c for c in found["controls"] if not c.get("disabled")]
+            if not usable:
+                failures.append(f"{report_name}: no control found to operate ({found})")
+                continue
+            for control in usable:
+                op = nb.operate(fig, control, readout=report.has_readout)
+                report.operations.append(op)
+                if not op.picture_changed:
+                    failures.append(f"{report_name}: {op} -- the picture did not change")
+                elif report.has_readout and not op.readout_changed:
+                    failures.append(f"{report_name}: {op} -- the readout did not change")
+
+        t3 = time.monotonic()
+        lines = [
+            f"{_rel(path)}: {len(reports)} figure(s) "
+            f"[open to idle kernel {t1 - t0:.1f} s, run all {t2 - t1:.1f} s, "
+            f"figures {t3 - t2:.1f} s]"
+        ]
+        for r in reports:
+            lines.append(f"  {r.figure}" + ("" if r.has_readout else " (no readout)"))
+            lines += [f"    {op}" for op in r.operations]
+            lines += [f"    not operated: {o}" for o in r.other_inputs]
+        lab.summary += lines
+        print("\n".join(lines))
+
+        logged = log_console_text(nb)
+        if "Traceback" in logged or "Error" in logged:
+            failures.append(f"the log console holds an error:\n{logged[-3000:]}")
+        after = _cell_problems(nb.cells(), allow_stub_errors=False)
+        failures += [f"after working the figures: {p}" for p in after]
+        assert not failures, f"{_rel(path)}:\n" + "\n".join(failures)
+
+
+@pytest.mark.parametrize("path", EXERCISES, ids=_id)
+def test_exercise_untouched_shows_not_done_feedback(lab, path):
+    with opened(lab, path) as nb:
+        nb.open()
+        nb.run_all()  # False when a stub raised; the tagged cells do not stop Run All
+        cells = nb.cells()
+        problems = _cell_problems(cells, allow_stub_errors=True)
+
+        stubs = [c for c in cells if STUB_TAG in c["tags"]]
+        if not stubs:
+            problems.append(f"no cell is tagged {STUB_TAG}: is this an exercise?")
+        checks = [c for c in cells if c["type"] == "code" and CHECK_CALL.search(c["source"])]
+        if not checks:
+            problems.append("no self-check cell (a cell calling check(...))")
+        for c in checks:
+            where = f"self-check cell {c['index'] + 1}"
+            shown = c["shown_text"]
+            if "Traceback" in shown or any(o["output_type"] == "error" for o in c["outputs"]):
+                problems.append(f"{where} shows a traceback:\n{shown[-1500:]}")
+            for qid in CHECK_CALL.findall(c["source"]):
+                if not re.search(rf"Question {re.escape(qid)}\b.*: not done yet\b", shown):
+                    problems.append(
+                        f"{where} does not show question {qid} as not done yet; "
+                        f"it shows {shown.strip()[:500]!r}"
+                    )
+        summary = (
+            f"{_rel(path)}: {len(checks)} self-check cell(s) "
+            f"({', '.join(q for c in checks for q in CHECK_CALL.findall(c['source']))}) "
+            f"show 'not done yet'; {len(stubs)} stub cell(s), "
+            f"{sum(any(o['ename'] == 'NotImplementedError' for o in c['outputs']) for c in stubs)}"
+            " raised NotImplementedError"
+        )
+        lab.summary.append(summary)
+        print(summary)
+        assert not problems, f"{_rel(path)}:\n" + "\n".join(problems)
+
+
+def test_served_notebooks_are_copies_and_the_committed_ones_stay_clean(lab):
+    """The page worked on copies: the repository's notebooks still have no outputs."""
+    served = lab.server.notebook_dir
+    assert served != ROOT and ROOT not in served.parents
+    for path in CHAPTERS + EXERCISES:
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        dirty = [
+            i + 1
+            for i, c in enumerate(nb["cells"])
+            if c["cell_type"] == "code" and (c.get("outputs") or c.get("execution_count"))
+        ]
+        assert not dirty, f"{_rel(path)} has outputs in cells {dirty}"
+        assert (served / _rel(path)).exists()
