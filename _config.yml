@@ -1,4 +1,9 @@
 # Jupyter Book 1.x configuration of the lesson "From waypoints to trajectories".
+#
+# The built site must work with no network at all: every script, style and font comes from the
+# site itself (MathJax is vendored by `make vendor` into book/extra/, served via html_extra_path),
+# and book/offline_site.py drops what would otherwise be fetched from a CDN. Links to outside
+# (launch buttons, the repository) are fine: they are followed only when a reader clicks.
 title: From waypoints to trajectories
 author: The trajectory-generation course
 copyright: "2026"
@@ -7,11 +12,14 @@ only_build_toc_files: true
 bibtex_bibfiles:
   - references.bib
 
-exclude_patterns: [.venv, .pytest_cache, .ruff_cache, .hypothesis, .git, test-artifacts, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, README.md, "**.ipynb_checkpoints"]
+exclude_patterns: [.venv, .pytest_cache, .ruff_cache, .hypothesis, .git, test-artifacts, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, book, node_modules, README.md, "**.ipynb_checkpoints"]
 
 execute:
   # Figures render as static HTML in the book (TRAJGEN_STATIC=1, set by `make book`).
   execute_notebooks: cache
+  # Exercises are for students to run: their stubs raise NotImplementedError on purpose, so the
+  # book shows them unexecuted. Solutions (instructor build only) are executed like chapters.
+  exclude_patterns: ["exercises/*"]
   timeout: 300
   allow_errors: false
 
@@ -22,8 +30,39 @@ parse:
     - dollarmath
     - substitution
 
+# Change this to the course's real repository: the launch buttons (Binder, JupyterHub, Colab)
+# and the repository button point there.
+repository:
+  url: https://github.com/trajgen-course/trajgen-course
+  branch: main
+  path_to_book: ""
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: https://mybinder.org
+  # Change to your institution's JupyterHub.
+  jupyterhub_url: https://jupyterhub.example.edu
+  colab_url: https://colab.research.google.com
+  # No thebe: it would load its JavaScript from a CDN and needs a live kernel.
+  thebe: false
+
+html:
+  favicon: book/favicon.svg
+  use_repository_button: true
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
 sphinx:
+  local_extensions:
+    offline_site: book/
   config:
     html_context:
       default_mode: light
+    # MathJax 3 from the site itself (copied from npm's mathjax by `make vendor`). Sphinx
+    # prefixes a relative path with _static/, hence the "../".
+    mathjax_path: ../vendor/mathjax/tex-mml-chtml.js
+    html_extra_path: [book/extra]
+    # The figures have a static form; no page needs the ipywidgets HTML manager or require.js.
+    nb_ipywidgets_js: {}
     suppress_warnings: ["mystnb.unknown_mime_type"]

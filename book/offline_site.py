@@ -1,0 +1,93 @@
+"""Sphinx extension that keeps the static book self-contained, and checks it as it builds.
+
+Loaded through ``sphinx.local_extensions`` in ``_config.yml``. For every HTML page it
+
+* drops the scripts a reader without network could not use: the ipywidgets state blob (the
+  figures have a static form, see :mod:`trajgen.widgets.static`) and sphinx-thebe's scripts
+  (thebe is off; its inline configuration is also emitted twice, a console error);
+* points the figures' "download the notebook" links at the page's own source notebook
+  (``_sources/...ipynb``, the same file as the theme's download button);
+* warns, so that ``make book`` (``--warningiserror``) fails, when a page would load a script or
+  style from another host, or shows an image without alt text.
+"""
+
+from __future__ import annotations
+
+import re
+from html.parser import HTMLParser
+
+from sphinx.util import logging
+
+logger = logging.getLogger(__name__)
+
+#: Placeholder href written by trajgen.widgets.static; replaced here by the notebook's URL.
+NOTEBOOK_HREF = "#tg-notebook-download"
+WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+_FILE_LIKE = re.compile(r"(^|/)[\w.-]+\.(png|jpe?g|gif|svg|webp)$", re.IGNORECASE)
+
+
+def _unwanted(js) -> bool:
+    attrs = getattr(js, "attributes", {}) or {}
+    name = str(getattr(js, "filename", "") or "")
+    return (
+        attrs.get("type") == WIDGET_STATE
+        or "THEBE_JS_URL" in (attrs.get("body") or "")
+        or name.endswith("sphinx-thebe.js")
+    )
+
+
+class _Images(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.found: list[dict[str, str | None]] = []
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.found.append(dict(attrs))
+
+
+def images_without_alt(body: str) -> list[str]:
+    """The ``src`` of every ``<img>`` in ``body`` whose alt text is missing or a file name."""
+    parser = _Images()
+    parser.feed(body)
+    bad = []
+    for img in parser.found:
+        alt = (img.get("alt") or "").strip()
+        src = img.get("src") or ""
+        if not alt or _FILE_LIKE.search(alt) or alt == src:
+            bad.append(src if not src.startswith("data:") else src[:40] + "...")
+    return bad
+
+
+def _page_context(app, pagename, templatename, context, doctree):
+    scripts = context.get("script_files")
+    if scripts is not None:
+        scripts[:] = [js for js in scripts if not _unwanted(js)]
+        for js in scripts:
+            if "://" in str(js.filename or ""):
+                logger.warning(
+                    "page loads a script from another host: %s", js.filename, location=pagename
+                )
+    for css in context.get("css_files") or []:
+        if "://" in str(getattr(css, "filename", css)):
+            logger.warning("page loads a style from another host: %s", css, location=pagename)
+
+    body = context.get("body")
+    if not body:
+        return
+    if NOTEBOOK_HREF in body and context.get("sourcename"):
+        href = context["pathto"]("_sources/" + context["sourcename"], 1)
+        body = body.replace(f'href="{NOTEBOOK_HREF}"', f'href="{href}" download')
+        context["body"] = body
+    for src in images_without_alt(body):
+        logger.warning(
+            "image without alt text (give the cell metadata mystnb.image.alt): %s",
+            src,
+            location=pagename,
+        )
+
+
+def setup(app):
+    # After myst-nb (priority 500) has added each page's own scripts.
+    app.connect("html-page-context", _page_context, priority=900)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
