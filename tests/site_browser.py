@@ -1,0 +1,329 @@
+"""Check a built static site in Debian's Chromium with the network cut (used by test_book_browser).
+
+:func:`serve` publishes a folder on 127.0.0.1; :func:`chromium` starts Chromium (Playwright,
+fresh profile) with every request that is not for 127.0.0.1 aborted; :func:`check_page` loads
+one page and returns the :class:`Problem` list a reader would meet there: console errors,
+uncaught exceptions, failed, erroring or external requests, broken images, images without alt
+text, unrendered or erroneous math, broken local links, anchors and cross-references.
+:func:`check_figures` scrubs and plays every static figure (``.tg-static``) and reports a
+displayed frame that does not change.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import http.server
+import re
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote, urljoin, urlsplit
+
+CHROMIUM = "/usr/bin/chromium"
+# Debian's wrapper does not add --disable-dev-shm-usage itself; the rest keeps Chromium from
+# phoning home, which the route handler would report as external requests.
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-dev-shm-usage",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+LOOPBACK = "127.0.0.1"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong on a page: ``kind`` (e.g. ``"broken-link"``) and what exactly."""
+
+    kind: str
+    detail: str
+
+    def __str__(self) -> str:
+        return f"[{self.kind}] {self.detail}"
+
+
+@dataclass
+class PageReport:
+    url: str
+    problems: list[Problem] = field(default_factory=list)
+    console: list[str] = field(default_factory=list)
+    local_bytes: int = 0  # the page and every local file it loaded
+    page: object = None  # the Playwright page, left open for screenshots and figures
+
+
+# -- serving
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):  # keep pytest's output for failures
+        pass
+
+
+@contextlib.contextmanager
+def serve(root: Path) -> Iterator[str]:
+    """Serve ``root`` on a free loopback port; yields the base URL (ending in ``/``)."""
+    handler = functools.partial(_QuietHandler, directory=str(root))
+    server = http.server.ThreadingHTTPServer((LOOPBACK, 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://{LOOPBACK}:{server.server_address[1]}/"
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join()
+
+
+# -- the browser
+class Blocker:
+    """Route handler: requests for 127.0.0.1 go through, everything else is aborted and noted."""
+
+    def __init__(self):
+        self.external: list[str] = []
+        self.local: list[str] = []
+
+    def __call__(self, route):
+        url = route.request.url
+        if urlsplit(url).hostname == LOOPBACK:
+            self.local.append(url)
+            route.continue_()
+        else:
+            self.external.append(url)
+            route.abort("blockedbyclient")
+
+
+@contextlib.contextmanager
+def chromium(profile: Path):
+    """A Playwright browser context on Debian's Chromium, profile in ``profile``, network cut.
+
+    Yields ``(context, blocker)``.
+    """
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            str(profile),
+            executable_path=CHROMIUM,
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1280, "height": 900},
+            service_workers="block",
+        )
+        blocker = Blocker()
+        context.route("**/*", blocker)
+        try:
+            yield context, blocker
+        finally:
+            context.close()
+
+
+# -- what is looked at in the page
+_WAIT_FOR_MATH = """async () => {
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    await MathJax.startup.promise;
+  }
+  const imgs = [...document.images];
+  imgs.forEach(img => { img.loading = 'eager'; });
+  await Promise.all(imgs.map(img => img.decode().catch(() => null)));
+}"""
+
+_INSPECT = """() => {
+  const skip = 'pre, code, script, style, textarea, mjx-container, .highlight';
+  const raw = [];
+  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  for (let n = walker.nextNode(); n; n = walker.nextNode()) {
+    if (n.parentElement && n.parentElement.closest(skip)) continue;
+    const m = n.textContent.match(/\\\\\\(|\\\\\\)|\\\\\\[|\\\\\\]|\\$\\$|\\\\begin\\{/);
+    if (m) raw.push(n.textContent.trim().slice(0, 80));
+  }
+  const math = [...document.querySelectorAll('.math')];
+  return {
+    images: [...document.images].map(img => ({
+      src: img.getAttribute('src') || '', alt: img.getAttribute('alt'),
+      ok: img.complete && img.naturalWidth > 0})),
+    raw_math: raw,
+    math: math.length,
+    math_unrendered: math.filter(e => !e.querySelector('mjx-container'))
+                         .map(e => e.textContent.trim().slice(0, 80)),
+    math_errors: [...document.querySelectorAll('mjx-merror')]
+                    .map(e => (e.getAttribute('data-mjx-error') || e.textContent).slice(0, 80)),
+    unresolved: [...document.querySelectorAll('.xref')].filter(e => !e.closest('a[href]'))
+                   .map(e => e.textContent.trim().slice(0, 80)),
+    hrefs: [...document.querySelectorAll('a[href]')].map(a => a.href),
+    ids: [...document.querySelectorAll('[id], a[name]')].map(e => e.id || e.getAttribute('name')),
+  };
+}"""
+
+_FILE_LIKE = re.compile(r"(^|/)[\w.-]+\.(png|jpe?g|gif|svg|webp)$", re.IGNORECASE)
+
+
+class _Ids(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.ids: set[str] = set()
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if a.get("id"):
+            self.ids.add(a["id"])
+        if tag == "a" and a.get("name"):
+            self.ids.add(a["name"])
+
+
+@functools.lru_cache(maxsize=256)
+def _ids_in(path: Path) -> frozenset[str]:
+    parser = _Ids()
+    parser.feed(path.read_text(encoding="utf8", errors="replace"))
+    return frozenset(parser.ids)
+
+
+def _local_file(root: Path, path: str) -> Path:
+    rel = unquote(path).lstrip("/")
+    target = root / rel
+    return target / "index.html" if rel == "" or rel.endswith("/") or target.is_dir() else target
+
+
+def _short(src: str) -> str:
+    return src[:60] + "..." if src.startswith("data:") else src
+
+
+def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[Problem]:
+    """Every local href's file exists under ``root`` and its ``#fragment`` names an element."""
+    problems = []
+    here = urlsplit(page_url)
+    for href in dict.fromkeys(hrefs):
+        parts = urlsplit(href)
+        if parts.scheme not in ("http", "https") or parts.netloc != urlsplit(base).netloc:
+            continue  # links to outside are fine as links; nothing is loaded from them
+        target = _local_file(root, parts.path)
+        if not target.is_file():
+            problems.append(Problem("broken-link", f"{href} (no file {target.relative_to(root)})"))
+            continue
+        frag = unquote(parts.fragment)
+        if not frag:
+            continue
+        same_page = parts.path == here.path
+        ids = set(page_ids) if same_page else _ids_in(target)
+        if target.suffix == ".html" and frag not in ids:
+            problems.append(Problem("broken-anchor", href))
+    return problems
+
+
+_REFRESH = re.compile(r'<meta\s+http-equiv="refresh"\s+content="\d+;\s*url=([^"]+)"', re.IGNORECASE)
+
+
+def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> PageReport:
+    """Load ``url`` (a page of the site ``root`` served at ``base``) and report what is wrong.
+
+    A redirect page (``<meta http-equiv="refresh">``, the site's index.html) is checked for
+    its target only; the target is a page of its own.
+    """
+    report = PageReport(url)
+    source = _local_file(root, urlsplit(url).path)
+    redirect = _REFRESH.search(source.read_text(encoding="utf8", errors="replace"))
+    if redirect:
+        href = urljoin(url, redirect.group(1).strip())
+        report.problems.extend(check_links(root, base, url, [href], []))
+        return report
+    page = context.new_page()
+    problems = report.problems
+    local_before = len(blocker.local)
+    external_before = len(blocker.external)
+
+    def on_console(msg):
+        report.console.append(f"{msg.type}: {msg.text}")
+        if msg.type == "error":
+            problems.append(Problem("console-error", msg.text))
+
+    def on_failed(request):
+        if urlsplit(request.url).hostname == LOOPBACK:
+            problems.append(Problem("request-failed", f"{request.url} ({request.failure})"))
+
+    def on_response(response):
+        if response.status >= 400:
+            problems.append(Problem("http-status", f"{response.status} {response.url}"))
+
+    page.on("console", on_console)
+    page.on("pageerror", lambda exc: problems.append(Problem("exception", str(exc))))
+    page.on("requestfailed", on_failed)
+    page.on("response", on_response)
+    try:
+        page.goto(url, wait_until="load")
+        page.evaluate(_WAIT_FOR_MATH)
+        page.wait_for_load_state("networkidle")
+        seen = page.evaluate(_INSPECT)
+    except Exception as exc:  # a page that cannot even be inspected is one problem, not a crash
+        problems.append(Problem("load", repr(exc)))
+        report.page = page
+        return report
+    for url_ in blocker.external[external_before:]:
+        problems.append(Problem("external-request", url_))
+    for img in seen["images"]:
+        if not img["ok"]:
+            problems.append(Problem("broken-image", _short(img["src"])))
+        alt = (img["alt"] or "").strip()
+        if not alt or _FILE_LIKE.search(alt):
+            problems.append(Problem("missing-alt", f"{_short(img['src'])} alt={img['alt']!r}"))
+    for text in seen["raw_math"]:
+        problems.append(Problem("raw-math", text))
+    for text in seen["math_unrendered"]:
+        problems.append(Problem("math-unrendered", text))
+    for text in seen["math_errors"]:
+        problems.append(Problem("math-error", text))
+    for text in seen["unresolved"]:  # a cross-reference Sphinx could not resolve: no link
+        problems.append(Problem("broken-xref", text))
+    problems.extend(check_links(root, base, page.url, seen["hrefs"], seen["ids"]))
+    for loaded in dict.fromkeys(blocker.local[local_before:]):
+        f = _local_file(root, urlsplit(loaded).path)
+        report.local_bytes += f.stat().st_size if f.is_file() else 0
+    report.page = page
+    return report
+
+
+def check_figures(page) -> tuple[int, list[Problem]]:
+    """Scrub and play every static figure on ``page``; returns (figures, problems).
+
+    A figure passes when moving its range input to the last frame changes the displayed
+    ``img.tg-frame`` and the new frame decodes, and when Play advances the frame on its own.
+    """
+    problems = []
+    figures = page.locator(".tg-static")
+    n = figures.count()
+    for i in range(n):
+        fig = figures.nth(i)
+        fig.scroll_into_view_if_needed()
+        name = fig.get_attribute("id")
+        frame, rng = fig.locator("img.tg-frame"), fig.locator('input[type="range"]')
+        first = frame.get_attribute("src")
+        rng.fill(rng.get_attribute("max"))
+        scrubbed = frame.get_attribute("src")
+        decoded = frame.evaluate(
+            "img => img.decode().then(() => img.naturalWidth > 0, () => false)"
+        )
+        if scrubbed == first or not decoded:
+            problems.append(Problem("figure-scrub", f"{name}: the range input did not change it"))
+        rng.fill("0")
+        button = fig.locator("button")
+        button.click()
+        try:
+            page.wait_for_function(
+                "([img, src]) => img.getAttribute('src') !== src",
+                arg=[frame.element_handle(), first],
+                timeout=5000,
+            )
+        except Exception:
+            problems.append(Problem("figure-play", f"{name}: Play did not advance the frame"))
+        if button.get_attribute("aria-pressed") == "true":
+            button.click()  # pause again
+    return n, problems
+
+
+def pages_of(root: Path) -> list[Path]:
+    """Every HTML page of the built site, in a stable order."""
+    return sorted(p for p in root.rglob("*.html") if "_static" not in p.parts)

@@ -1,0 +1,227 @@
+"""The built book in a real browser (Debian's Chromium) with every request off 127.0.0.1 blocked.
+
+The site is built here with ``make book`` when ``_build/html`` is missing or older than any of
+its sources (the Makefile's stamp ``_build/html/.book-stamp`` marks a complete, warning-free
+build), so ``make test`` and a bare ``pytest tests/test_book_browser.py`` both check a current
+site. Building executes the chapters: a few minutes from scratch, seconds when cached.
+
+Failures leave a full-page screenshot and the console log of each failing page under
+``test-artifacts/browser/``.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from site_browser import (
+    CHROMIUM,
+    Problem,
+    check_figures,
+    check_page,
+    chromium,
+    pages_of,
+    serve,
+)
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[1]
+SITE = ROOT / "_build" / "html"
+STAMP = SITE / ".book-stamp"
+ARTIFACTS = ROOT / "test-artifacts" / "browser"
+#: What the student site is built from (a change to any of these makes the build stale).
+SOURCES = [
+    "_config.yml",
+    "_toc.yml",
+    "*.md",
+    "*.bib",
+    "chapters/*.ipynb",
+    "chapters/*.md",
+    "exercises/*.ipynb",
+    "trajgen/**/*.py",
+    "book/*.py",
+    "book/*.json",
+    "book/*.svg",
+]
+MB = 1024 * 1024
+SITE_LIMIT, PAGE_LIMIT = 60 * MB, 10 * MB
+
+
+def _stale() -> bool:
+    if not STAMP.is_file():
+        return True
+    built = STAMP.stat().st_mtime
+    return any(p.stat().st_mtime > built for pat in SOURCES for p in ROOT.glob(pat) if p.is_file())
+
+
+@pytest.fixture(scope="session")
+def build() -> dict:
+    """Build the book if needed; returns ``{"ok": bool, "log": str}`` of the build run here."""
+    if not _stale():
+        return {"ok": True, "log": "up to date"}
+    run = subprocess.run(["make", "book"], cwd=ROOT, capture_output=True, text=True)
+    log = re.sub(r"\x1b\[[0-9;]*m", "", run.stdout + run.stderr)
+    return {"ok": run.returncode == 0, "log": log}
+
+
+@pytest.fixture(scope="session")
+def site(build) -> Path:
+    if not (SITE / "index.html").is_file():
+        pytest.fail("`make book` wrote no site:\n" + build["log"][-4000:])
+    return SITE
+
+
+@pytest.fixture(scope="session")
+def browser(tmp_path_factory):
+    if not Path(CHROMIUM).exists():
+        pytest.fail(
+            f"{CHROMIUM} is missing; `make test` installs it as root, or run: "
+            "sudo apt-get update && sudo apt-get install -y chromium chromium-driver"
+        )
+    with chromium(tmp_path_factory.mktemp("chromium-profile")) as (context, blocker):
+        yield context, blocker
+
+
+@pytest.fixture(scope="session")
+def served(site):
+    with serve(site) as base:
+        yield base
+
+
+def _url(base: str, root: Path, page: Path) -> str:
+    return base + page.relative_to(root).as_posix()
+
+
+def _save_failure(report, root: Path, page: Path) -> None:
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    stem = page.relative_to(root).as_posix().replace("/", "__").removesuffix(".html")
+    if report.page is not None:
+        try:
+            report.page.screenshot(path=str(ARTIFACTS / f"{stem}.png"), full_page=True)
+        except Exception as exc:  # a screenshot is a help, not the verdict
+            report.console.append(f"(no screenshot: {exc!r})")
+    lines = [
+        report.url,
+        "",
+        "problems:",
+        *map(str, report.problems),
+        "",
+        "console:",
+        *report.console,
+    ]
+    (ARTIFACTS / f"{stem}.log").write_text("\n".join(lines) + "\n", encoding="utf8")
+
+
+def _figure_pages(root: Path) -> list[Path]:
+    return [p for p in pages_of(root) if 'class="tg-static"' in p.read_text(encoding="utf8")]
+
+
+# -- the site as built
+def test_book_builds_without_warnings(build):
+    warnings = [
+        line for line in build["log"].splitlines() if "WARNING:" in line or "ERROR:" in line
+    ]
+    assert build["ok"], "`make book` failed:\n" + ("\n".join(warnings) or build["log"][-4000:])
+
+
+def test_site_and_pages_fit_the_size_limits(site):
+    total = sum(f.stat().st_size for f in site.rglob("*") if f.is_file())
+    assert total < SITE_LIMIT, f"the site is {total / MB:.1f} MB"
+    heavy = {
+        p.name: p.stat().st_size / MB for p in pages_of(site) if p.stat().st_size >= PAGE_LIMIT
+    }
+    assert not heavy, f"pages over 10 MB: {heavy}"
+
+
+def test_every_page_is_clean_in_chromium_offline(site, served, browser):
+    context, blocker = browser
+    pages = pages_of(site)
+    assert (site / "index.html") in pages and len(pages) >= 4
+    failures = {}
+    for page in pages:
+        report = check_page(context, blocker, site, served, _url(served, site, page))
+        if report.local_bytes >= PAGE_LIMIT:
+            weight = f"{report.local_bytes / MB:.1f} MB with all it loads"
+            report.problems.append(Problem("page-weight", weight))
+        if report.problems:
+            _save_failure(report, site, page)
+            failures[page.relative_to(site).as_posix()] = [str(p) for p in report.problems]
+        if report.page is not None:
+            report.page.close()
+    assert not failures, "\n".join(
+        f"{name}:\n  " + "\n  ".join(problems) for name, problems in failures.items()
+    )
+
+
+def test_static_figures_scrub_and_play(site, served, browser):
+    context, blocker = browser
+    pages = _figure_pages(site)
+    assert pages, "no page has a static figure (chapter 2 has the cubic explorer)"
+    failures, total = [], 0
+    for page in pages:
+        report = check_page(context, blocker, site, served, _url(served, site, page))
+        expected = page.read_text(encoding="utf8").count('class="tg-static"')
+        n, problems = check_figures(report.page)
+        total += n
+        if n != expected:
+            problems.append(Problem("figure-count", f"{n} in the browser, {expected} in the HTML"))
+        if problems:
+            report.problems.extend(problems)
+            _save_failure(report, site, page)
+            failures += [f"{page.name}: {p}" for p in problems]
+        report.page.close()
+    assert total >= 1
+    assert not failures, "\n".join(map(str, failures))
+
+
+# -- the checker itself
+BREAKAGE = {
+    "broken-link": '<a href="no-such-page.html">a page that is not there</a>',
+    "broken-anchor": '<a href="#no-such-section">a section that is not there</a>',
+    "broken-xref": '<span class="xref myst">a reference Sphinx could not resolve</span>',
+    "broken-image": '<img src="no-such-figure.png" alt="a figure that is not there">',
+    "missing-alt": '<img src="{image}">',
+    "exception": "<script>throw new Error('deliberately broken page');</script>",
+    "external-request": '<script src="https://cdn.example.org/library.js"></script>',
+}
+#: A page whose MathJax does not load leaves its TeX raw, as a CDN-loaded MathJax would offline.
+MATH_BREAKAGE = {"raw-math", "math-unrendered"}
+
+
+def _break_page(html: str) -> str:
+    """``html`` with each breakage, MathJax missing and a static figure's frames all the same."""
+    image = re.search(r'src="(\.\./_static/images/[^"]+)"', html).group(1)
+    injected = "".join(snippet.format(image=image) for snippet in BREAKAGE.values())
+    html = html.replace("</main>", injected + "</main>", 1)
+    html = html.replace("vendor/mathjax/tex-mml-chtml.js", "vendor/mathjax/not-there.js")
+    # A figure whose animation shows the same picture on every frame cannot be scrubbed.
+    first = re.search(r'"src": \["(data:image/png;base64,[^"]+)"', html).group(1)
+    return re.sub(r'"data:image/png;base64,[^"]+"', f'"{first}"', html)
+
+
+def test_the_checker_reports_a_deliberately_broken_page(site, browser, tmp_path):
+    context, blocker = browser
+    copy = tmp_path / "site"
+    shutil.copytree(site, copy)
+    page = _figure_pages(copy)[0]
+    with serve(copy) as base:
+        clean = check_page(context, blocker, copy, base, _url(base, copy, page))
+        _, clean_figures = check_figures(clean.page)
+        clean.page.close()
+        page.write_text(_break_page(page.read_text(encoding="utf8")), encoding="utf8")
+        broken = check_page(context, blocker, copy, base, _url(base, copy, page))
+        _, broken_figures = check_figures(broken.page)
+        broken.page.close()
+    # Only what the breakage added counts (the real page is judged by the tests above).
+    new = set(broken.problems + broken_figures) - set(clean.problems + clean_figures)
+    kinds = {p.kind for p in new}
+    missing = (set(BREAKAGE) | MATH_BREAKAGE) - kinds
+    assert not missing, f"the checker missed {missing}; it reported {sorted(map(str, new))}"
+    assert {"figure-scrub", "figure-play"} <= kinds
+    assert any("no-such-page.html" in p.detail for p in new)
+    assert any("cdn.example.org" in p.detail for p in new)
+    assert any("deliberately broken page" in p.detail for p in new)
