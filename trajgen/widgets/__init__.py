@@ -5,7 +5,20 @@ Each chapter shows its figure with one line, e.g. ``cubic_explorer()``.
 
 from .cubic_explorer import cubic_explorer
 from .effort_tradeoff import effort_tradeoff
+from .flatness_explorer import flatness_explorer
 from .interactive_planner import interactive_planner
 from .open_vs_closed import open_vs_closed
+from .pipeline_explorer import pipeline_explorer
+from .plots import plot_trajectory
+from .time_scaling import time_scaling
 
-__all__ = ["cubic_explorer", "effort_tradeoff", "interactive_planner", "open_vs_closed"]
+__all__ = [
+    "cubic_explorer",
+    "effort_tradeoff",
+    "flatness_explorer",
+    "interactive_planner",
+    "open_vs_closed",
+    "pipeline_explorer",
+    "plot_trajectory",
+    "time_scaling",
+]
