@@ -7,6 +7,7 @@ from .cubic_explorer import cubic_explorer
 from .effort_tradeoff import effort_tradeoff
 from .flatness_explorer import flatness_explorer
 from .interactive_planner import interactive_planner
+from .nonholonomic import nonholonomic
 from .open_vs_closed import open_vs_closed
 from .pipeline_explorer import pipeline_explorer
 from .plots import plot_trajectory
@@ -17,6 +18,7 @@ __all__ = [
     "effort_tradeoff",
     "flatness_explorer",
     "interactive_planner",
+    "nonholonomic",
     "open_vs_closed",
     "pipeline_explorer",
     "plot_trajectory",
