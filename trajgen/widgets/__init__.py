@@ -3,6 +3,7 @@
 Each chapter shows its figure with one line, e.g. ``cubic_explorer()``.
 """
 
+from .boundary_conditions import boundary_conditions
 from .cubic_explorer import cubic_explorer
 from .effort_tradeoff import effort_tradeoff
 from .flatness_explorer import flatness_explorer
@@ -14,6 +15,7 @@ from .plots import plot_trajectory
 from .time_scaling import time_scaling
 
 __all__ = [
+    "boundary_conditions",
     "cubic_explorer",
     "effort_tradeoff",
     "flatness_explorer",

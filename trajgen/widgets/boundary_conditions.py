@@ -1,0 +1,149 @@
+"""Chapter 1's figure: set the start and goal poses and speeds, watch the trajectory honour them."""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+
+from .artists import place_robot, robot_patch
+from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_message, slider
+from .models.boundary_conditions import boundary_conditions_frame
+
+ARROW = 1.2  # heading arrow length on the floor [m]
+HALF_SPAN = 6.8  # the floor shows at least [-HALF_SPAN, HALF_SPAN] in x and y [m]
+
+
+def _deg(rad: float) -> str:
+    return "undefined" if np.isnan(rad) else f"{np.degrees(rad):.1f}°"
+
+
+class BoundaryConditions(InteractiveFigure):
+    """Left: the floor with both poses, heading arrows and the trajectory's clock ticks.
+    Right: x(t), y(t) and V(t), with the boundary values marked."""
+
+    main_control = "start_theta"
+    alt = (
+        "Left, the floor: an orange start robot and a green goal robot with heading arrows, and "
+        "the smooth curve between them that leaves and arrives along those headings, with dots "
+        "at equal time steps; right, x(t) and y(t) above and the speed V(t) below, with the "
+        "boundary speeds marked"
+    )
+    size = (10.0, 4.6)
+
+    def make_controls(self):
+        return {
+            **pose_controls("start", "start", 0.0, 0.0, -90.0),
+            "start_V": slider("start V [m/s]", 0.5, 0.0, 2.0, 0.05),
+            **pose_controls("goal", "goal", 5.0, 5.0, -90.0),
+            "goal_V": slider("goal V [m/s]", 0.5, 0.0, 2.0, 0.05),
+            "T": slider("T [s]", 15.0, 0.0, 30.0, 0.5, ".1f"),
+        }
+
+    def model(self, **p):
+        return boundary_conditions_frame(**p)
+
+    def build(self, frame):
+        grid = self.fig.add_gridspec(2, 2, width_ratios=[1.1, 1])
+        ax = self.ax_map = self.fig.add_subplot(grid[:, 0])
+        self.ax_xy = self.fig.add_subplot(grid[0, 1])
+        self.ax_v = self.fig.add_subplot(grid[1, 1], sharex=self.ax_xy)
+
+        (self.curve,) = ax.plot([], [], color=COLORS["blue"], lw=2.5, label="trajectory")
+        self.ticks = ax.scatter(
+            [], [], s=14, color=COLORS["black"], zorder=4, label="equal time steps"
+        )
+        self.robots = {
+            "start": robot_patch(ax, COLORS["orange"], scale=1.1),
+            "goal": robot_patch(ax, COLORS["green"], scale=1.1),
+        }
+        # Annotations as arrows: tail at the robot (``xyann``), tip along the heading (``xy``).
+        self.arrows = {
+            name: ax.annotate(
+                "",
+                xy=(1, 0),
+                xytext=(0, 0),
+                arrowprops={"arrowstyle": "-|>", "lw": 2, "mutation_scale": 18, "color": colour},
+                zorder=6,
+            )
+            for name, colour in (("start", COLORS["orange"]), ("goal", COLORS["green"]))
+        }
+        ax.set(xlabel="x [m]", ylabel="y [m]", title="the path on the floor")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+
+        (self.line_x,) = self.ax_xy.plot([], [], color=COLORS["blue"], lw=2, label="x(t)")
+        (self.line_y,) = self.ax_xy.plot([], [], color=COLORS["purple"], lw=2, label="y(t)")
+        self.ax_xy.set(ylabel="position [m]", title="the same curve against the clock")
+        self.ax_xy.legend(loc="best", fontsize=8)
+        (self.line_v,) = self.ax_v.plot([], [], color=COLORS["black"], lw=2, label="V(t)")
+        self.v_ends = self.ax_v.scatter(
+            [0, 0], [0, 0], s=50, color=[COLORS["orange"], COLORS["green"]], zorder=4
+        )
+        self.ax_v.set(xlabel="t [s]", ylabel="V [m/s]")
+        for a in (self.ax_xy, self.ax_v):
+            a.grid(alpha=0.3)
+        self.ax_xy.tick_params(labelbottom=False)
+        self.message = add_message(self.fig)
+
+    def update(self, frame):
+        bad = show_message(self.message, frame["message"])
+        for name in ("start", "goal"):
+            x, y, theta, _ = frame[name]
+            place_robot(self.robots[name], x, y, theta)
+            self.arrows[name].set_position((x, y))
+            self.arrows[name].xy = (x + ARROW * np.cos(theta), y + ARROW * np.sin(theta))
+        t = frame["t"]
+        self.curve.set_data(frame["x"], frame["y"])
+        self.ticks.set_offsets(frame["ticks"])
+        self.line_x.set_data(t, frame["x"])
+        self.line_y.set_data(t, frame["y"])
+        self.line_v.set_data(t, frame["V"])
+        if bad:
+            self.v_ends.set_offsets(np.empty((0, 2)))
+            self._frame_floor(np.array([frame["start"][:2], frame["goal"][:2]]))
+            self.ax_xy.set_xlim(0, max(frame["T"], 1.0))
+            for a in (self.ax_xy, self.ax_v):
+                a.set_ylim(-1, 1)
+            return
+        self.v_ends.set_offsets([[0.0, frame["start"][3]], [frame["T"], frame["goal"][3]]])
+        self._frame_floor(np.column_stack([frame["x"], frame["y"]]))
+        self.ax_xy.set_xlim(0, frame["T"])
+        for a, ys in ((self.ax_xy, np.r_[frame["x"], frame["y"]]), (self.ax_v, frame["V"])):
+            lo, hi = min(float(ys.min()), 0.0), float(ys.max())
+            pad = 0.08 * max(hi - lo, 0.5)
+            a.set_ylim(lo - pad, hi + pad)
+
+    def _frame_floor(self, pts):
+        """A square view (no jumps while dragging) that holds the curve and both robots."""
+        lo = np.minimum(pts.min(axis=0) - 1.0, -HALF_SPAN)
+        hi = np.maximum(pts.max(axis=0) + 1.0, HALF_SPAN)
+        centre, half = (lo + hi) / 2, (hi - lo).max() / 2
+        self.ax_map.set_xlim(centre[0] - half, centre[0] + half)
+        self.ax_map.set_ylim(centre[1] - half, centre[1] + half)
+
+    def readout_html(self, frame):
+        if frame["message"]:
+            return f"<b>{html.escape(frame['message'])}</b>"
+        a = frame["achieved"]
+        rows = []
+        for name, pose, tag in (("t = 0", frame["start"], "0"), ("t = T", frame["goal"], "T")):
+            x, y, theta, V = pose
+            rows.append(
+                f"<tr><td>{name}</td><td>x = {x:.2f} m</td><td>y = {y:.2f} m</td>"
+                f"<td>θ = {np.degrees(theta):.1f}°</td><td>V = {V:.2f} m/s</td>"
+                f"<td>&nbsp;→&nbsp;</td><td>x = {a['x' + tag]:.2f}</td><td>y = {a['y' + tag]:.2f}"
+                f"</td><td>θ = {_deg(a['theta' + tag])}</td><td>V = {a['V' + tag]:.2f}</td></tr>"
+            )
+        notes = "".join(f"<br>{html.escape(n)}" for n in frame["notes"])
+        return (
+            "<table class='tg-readout'><tr><th></th><th colspan=4>asked</th><th></th>"
+            f"<th colspan=4>the trajectory gives</th></tr>{''.join(rows)}</table>"
+            f"T = {frame['T']:.1f} s, peak speed on the way {frame['peak_V']:.3f} m/s{notes}"
+        )
+
+
+def boundary_conditions(**params) -> BoundaryConditions:
+    """The chapter-1 figure; keyword arguments set initial control values."""
+    return BoundaryConditions(**params)
