@@ -13,6 +13,7 @@ from .open_vs_closed import open_vs_closed
 from .pipeline_explorer import pipeline_explorer
 from .plots import plot_trajectory
 from .time_scaling import time_scaling
+from .why_trajectories import why_trajectories
 
 __all__ = [
     "boundary_conditions",
@@ -25,4 +26,5 @@ __all__ = [
     "pipeline_explorer",
     "plot_trajectory",
     "time_scaling",
+    "why_trajectories",
 ]
