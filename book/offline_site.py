@@ -8,7 +8,8 @@ Loaded through ``sphinx.local_extensions`` in ``_config.yml``. For every HTML pa
 * points the figures' "download the notebook" links at the page's own source notebook
   (``_sources/...ipynb``, the same file as the theme's download button);
 * warns, so that ``make book`` (``--warningiserror``) fails, when a page would load a script or
-  style from another host, or shows an image without alt text.
+  style from another host, shows an image without alt text, or holds a live ipywidgets output
+  (a control that cannot work without a kernel).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ logger = logging.getLogger(__name__)
 #: Placeholder href written by trajgen.widgets.static; replaced here by the notebook's URL.
 NOTEBOOK_HREF = "#tg-notebook-download"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 _FILE_LIKE = re.compile(r"(^|/)[\w.-]+\.(png|jpe?g|gif|svg|webp)$", re.IGNORECASE)
 
 
@@ -79,6 +81,12 @@ def _page_context(app, pagename, templatename, context, doctree):
         href = context["pathto"]("_sources/" + context["sourcename"], 1)
         body = body.replace(f'href="{NOTEBOOK_HREF}"', f'href="{href}" download')
         context["body"] = body
+    if WIDGET_VIEW in body:
+        logger.warning(
+            "a live ipywidgets output, inert without a kernel: show the figure object itself "
+            "(its static form), not a widget",
+            location=pagename,
+        )
     for src in images_without_alt(body):
         logger.warning(
             "image without alt text (give the cell metadata mystnb.image.alt): %s",

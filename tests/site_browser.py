@@ -155,6 +155,8 @@ _INSPECT = """() => {
                     .map(e => (e.getAttribute('data-mjx-error') || e.textContent).slice(0, 80)),
     unresolved: [...document.querySelectorAll('.xref')].filter(e => !e.closest('a[href]'))
                    .map(e => e.textContent.trim().slice(0, 80)),
+    widgets: document.querySelectorAll(
+      'script[type="application/vnd.jupyter.widget-view+json"], .jupyter-widgets').length,
     hrefs: [...document.querySelectorAll('a[href]')].map(a => a.href),
     ids: [...document.querySelectorAll('[id], a[name]')].map(e => e.id || e.getAttribute('name')),
   };
@@ -276,6 +278,8 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
         problems.append(Problem("math-unrendered", text))
     for text in seen["math_errors"]:
         problems.append(Problem("math-error", text))
+    if seen["widgets"]:  # a live control on a page without a kernel is inert
+        problems.append(Problem("inert-widget", f"{seen['widgets']} ipywidgets outputs"))
     for text in seen["unresolved"]:  # a cross-reference Sphinx could not resolve: no link
         problems.append(Problem("broken-xref", text))
     problems.extend(check_links(root, base, page.url, seen["hrefs"], seen["ids"]))

@@ -186,6 +186,7 @@ BREAKAGE = {
     "broken-image": '<img src="no-such-figure.png" alt="a figure that is not there">',
     "missing-alt": '<img src="{image}">',
     "exception": "<script>throw new Error('deliberately broken page');</script>",
+    "inert-widget": '<script type="application/vnd.jupyter.widget-view+json">{}</script>',
     "external-request": '<script src="https://cdn.example.org/library.js"></script>',
 }
 #: A page whose MathJax does not load leaves its TeX raw, as a CDN-loaded MathJax would offline.
@@ -195,7 +196,7 @@ MATH_BREAKAGE = {"raw-math", "math-unrendered"}
 def _break_page(html: str) -> str:
     """``html`` with each breakage, MathJax missing and a static figure's frames all the same."""
     image = re.search(r'src="(\.\./_static/images/[^"]+)"', html).group(1)
-    injected = "".join(snippet.format(image=image) for snippet in BREAKAGE.values())
+    injected = "".join(s.replace("{image}", image) for s in BREAKAGE.values())
     html = html.replace("</main>", injected + "</main>", 1)
     html = html.replace("vendor/mathjax/tex-mml-chtml.js", "vendor/mathjax/not-there.js")
     # A figure whose animation shows the same picture on every frame cannot be scrubbed.
