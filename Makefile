@@ -54,6 +54,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
+# tests/test_book_browser.py runs `make book` itself when _build/html is missing or stale.
 test: $(STAMP) lint
 	@bash scripts/ensure-chromium
 	$(BIN)/pytest tests chapters solutions exercises --nbval-lax
@@ -62,4 +63,4 @@ lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=$(CURDIR)
 
 clean:
-	rm -rf _build build .pytest_cache .ruff_cache
+	rm -rf _build build .pytest_cache .ruff_cache book/extra book/node_modules

@@ -293,8 +293,9 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
 def check_figures(page) -> tuple[int, list[Problem]]:
     """Scrub and play every static figure on ``page``; returns (figures, problems).
 
-    A figure passes when moving its range input to the last frame changes the displayed
-    ``img.tg-frame`` and the new frame decodes, and when Play advances the frame on its own.
+    A figure passes when moving its range input (to the middle and to the last frame) changes
+    the displayed ``img.tg-frame`` and the new frame decodes, and when Play advances the frame on
+    its own.
     """
     problems = []
     figures = page.locator(".tg-static")
@@ -305,12 +306,13 @@ def check_figures(page) -> tuple[int, list[Problem]]:
         name = fig.get_attribute("id")
         frame, rng = fig.locator("img.tg-frame"), fig.locator('input[type="range"]')
         first = frame.get_attribute("src")
-        rng.fill(rng.get_attribute("max"))
-        scrubbed = frame.get_attribute("src")
-        decoded = frame.evaluate(
-            "img => img.decode().then(() => img.naturalWidth > 0, () => false)"
-        )
-        if scrubbed == first or not decoded:
+        last = int(rng.get_attribute("max"))
+        shown = set()
+        for i in sorted({last // 2, last}):  # the middle too: a sweep may end where it began
+            rng.fill(str(i))
+            shown.add(frame.get_attribute("src"))
+        decoded = frame.evaluate("i => i.decode().then(() => i.naturalWidth > 0, () => false)")
+        if shown == {first} or not decoded:
             problems.append(Problem("figure-scrub", f"{name}: the range input did not change it"))
         rng.fill("0")
         button = fig.locator("button")
