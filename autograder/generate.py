@@ -1,0 +1,266 @@
+"""Write the student notebooks (``exercises/``) from the solutions (``solutions/``).
+
+In a solution cell, the answer sits between ``### BEGIN SOLUTION`` and ``### END SOLUTION``, with
+one or more ``### HINT: ...`` lines inside. The generator replaces each such block by a stub that
+raises ``NotImplementedError`` with the question number and the hint (a block at the top level of
+a cell first sets the names it assigned to ``None``, so later self-check cells still run), tags
+the cell ``raises-exception``, and clears all outputs. The same solutions always give the same
+bytes. It also writes ``autograder/data/public_cases.json``: the public cases and their expected
+values from the reference, for the self-check (which cannot import the reference).
+
+Nothing is ever written into ``solutions/``.
+"""
+
+from __future__ import annotations
+
+import ast
+import copy
+import json
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+
+import nbformat
+
+from .checks import EXERCISES
+from .kernel_side import encode
+from .spec import FunctionQuestion, rounded
+
+ROOT = Path(__file__).resolve().parents[1]
+SOLUTIONS = ROOT / "solutions"
+EXERCISES_DIR = ROOT / "exercises"
+DATA = Path(__file__).resolve().parent / "data" / "public_cases.json"
+
+BEGIN, END, HINT = "### BEGIN SOLUTION", "### END SOLUTION", "### HINT:"
+TAG = "raises-exception"
+LINE = 88
+
+
+class GenerateError(ValueError):
+    """A solution notebook that cannot be turned into an exercise (the message says where)."""
+
+
+@dataclass
+class Written:
+    path: Path
+    changed: bool
+
+
+def _raise_lines(indent: str, message: str) -> list[str]:
+    one = f"{indent}raise NotImplementedError({json.dumps(message)})"
+    if len(one) <= LINE:
+        return [one]
+    chunks = textwrap.wrap(message, LINE - len(indent) - 8)
+    body = [
+        f"{indent}    {json.dumps(c + (' ' if i < len(chunks) - 1 else ''))}"
+        for i, c in enumerate(chunks)
+    ]
+    return [f"{indent}raise NotImplementedError(", *body, f"{indent})"]
+
+
+def _assigned_names(block: list[str], where: str) -> list[str]:
+    try:
+        tree = ast.parse(textwrap.dedent("\n".join(block)))
+    except SyntaxError as exc:
+        raise GenerateError(f"{where}: the solution block is not valid Python ({exc})") from None
+    names: list[str] = []
+
+    def add(target):
+        if isinstance(target, ast.Name) and target.id not in names:
+            names.append(target.id)
+        elif isinstance(target, ast.Tuple | ast.List):
+            for t in target.elts:
+                add(t)
+
+    for node in tree.body:
+        if isinstance(node, ast.Assign):
+            for t in node.targets:
+                add(t)
+        elif isinstance(node, ast.AnnAssign | ast.AugAssign):
+            add(node.target)
+    return names
+
+
+def imports_trajgen(source: str) -> bool:
+    """Whether a cell imports the reference implementation (IPython magics are ignored)."""
+    code = "\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in source.split("\n"))
+    try:
+        tree = ast.parse(code)
+    except SyntaxError:
+        return False
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import) and any(
+            a.name.split(".")[0] == "trajgen" for a in node.names
+        ):
+            return True
+        if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "trajgen":
+            return True
+    return False
+
+
+def stub_source(source: str, qid: str, where: str, names=()) -> str:
+    """``source`` with every solution block replaced by its stub.
+
+    A block at the top level of the cell must assign ``names`` (the answers of a value question);
+    its stub sets them to ``None`` before raising, so later self-check cells still run.
+    """
+    lines = source.split("\n")
+    out: list[str] = []
+    i = 0
+    found = False
+    while i < len(lines):
+        line = lines[i]
+        if line.strip() != BEGIN:
+            if line.strip() == END:
+                raise GenerateError(f"{where}: `{END}` without `{BEGIN}`")
+            out.append(line)
+            i += 1
+            continue
+        found = True
+        indent = line[: len(line) - len(line.lstrip())]
+        j = i + 1
+        while j < len(lines) and lines[j].strip() != END:
+            if lines[j].strip() == BEGIN:
+                raise GenerateError(f"{where}: `{BEGIN}` inside a solution block")
+            j += 1
+        if j == len(lines):
+            raise GenerateError(f"{where}: `{BEGIN}` without `{END}`")
+        block = lines[i + 1 : j]
+        hints = [b.strip()[len(HINT) :].strip() for b in block if b.strip().startswith(HINT)]
+        if not hints:
+            raise GenerateError(f"{where}: the solution block has no `{HINT} ...` line")
+        message = f"Question {qid}: " + " ".join(hints)
+        if not indent:
+            assigned = _assigned_names(block, where)
+            for name in names:
+                if name not in assigned:
+                    raise GenerateError(f"{where}: the solution block does not assign `{name}`")
+                out.append(f"{name} = None  # your answer")
+        out += _raise_lines(indent, message)
+        i = j + 1
+    if not found:
+        raise GenerateError(f"{where}: a cell marked as an answer has no `{BEGIN}` block")
+    return "\n".join(out)
+
+
+def exercise_notebook(solution: nbformat.NotebookNode, name: str) -> nbformat.NotebookNode:
+    """The student version of one solution notebook (the input is not modified)."""
+    nb = copy.deepcopy(solution)
+    meta = nb.metadata.setdefault("trajgen", {})
+    key = meta.get("exercise")
+    if key not in EXERCISES:
+        raise GenerateError(
+            f"{name}: metadata trajgen.exercise must be one of {sorted(EXERCISES)}; got {key!r}"
+        )
+    exercise = EXERCISES[key]
+    if name != exercise.filename:
+        raise GenerateError(f"{name}: exercise {key} must be in {exercise.filename}")
+    answers, checks = set(), set()
+    for n, cell in enumerate(nb.cells, start=1):
+        where = f"{name}, cell {n}"
+        info = cell.metadata.get("trajgen", {})
+        if cell.cell_type == "code":
+            cell.outputs = []
+            cell.execution_count = None
+            cell.metadata.pop("execution", None)
+            if imports_trajgen(cell.source):
+                raise GenerateError(f"{where}: exercise cells must not import trajgen")
+        if "question" in info:
+            qid = info["question"]
+            answers.add(qid)
+            try:
+                names = (
+                    exercise.question(qid).names if exercise.question(qid).kind == "value" else ()
+                )
+            except KeyError:
+                raise GenerateError(f"{where}: exercise {key} has no question {qid!r}") from None
+            cell.source = stub_source(cell.source, qid, where, names)
+            tags = cell.metadata.setdefault("tags", [])
+            if TAG not in tags:
+                tags.append(TAG)
+        elif BEGIN in cell.source:
+            raise GenerateError(f"{where}: solution markers in a cell without trajgen.question")
+        if "self_check" in info:
+            checks.add(info["self_check"])
+    qids = {q.qid for q in exercise.questions}
+    for label, seen in (("an answer cell", answers), ("a self-check cell", checks)):
+        if seen != qids:
+            raise GenerateError(
+                f"{name}: questions {sorted(qids ^ seen)} lack or do not "
+                f"match {label} (trajgen metadata)"
+            )
+    meta["generated_from"] = f"solutions/{name}"
+    return nb
+
+
+def public_data() -> dict:
+    """Public cases with expected values from the reference, for :mod:`autograder.check`."""
+    questions = {}
+    for exercise in EXERCISES.values():
+        for q in exercise.questions:
+            d = {"exercise": exercise.key, "kind": q.kind, "title": q.title, "points": q.points}
+            if isinstance(q, FunctionQuestion):
+                d["name"], d["signature"] = q.name, q.signature
+                d["isolate"] = dict(q.isolate)
+                d["outputs"] = [{"name": o.name, "tol": o.tol.to_json()} for o in q.outputs]
+                d["cases"] = [
+                    {
+                        **c.to_json(),
+                        "call": c.call_text(q.name),
+                        "expected": [encode(rounded(e)) for e in q.expected(c)],
+                    }
+                    for c in q.public
+                ]
+            else:
+                d["items"] = [
+                    {
+                        "name": it.name,
+                        "description": it.description,
+                        "expected": encode(rounded(it.expected_value())),
+                        "tol": it.tol.to_json(),
+                        "elementwise": it.elementwise,
+                        "labels": list(it.labels),
+                    }
+                    for it in q.items
+                ]
+            questions[q.qid] = d
+    return {"format": 1, "written_by": "python -m autograder generate", "questions": questions}
+
+
+def render_data() -> str:
+    return json.dumps(public_data(), indent=1, sort_keys=True) + "\n"
+
+
+def render_exercise(path: Path) -> str:
+    solution = nbformat.read(path, as_version=4)
+    return nbformat.writes(exercise_notebook(solution, path.name)) + "\n"
+
+
+def generate(
+    solutions: Path = SOLUTIONS,
+    exercises: Path = EXERCISES_DIR,
+    data: Path = DATA,
+    *,
+    write: bool = True,
+) -> list[Written]:
+    """Render every ``solutions/ex*.ipynb`` into ``exercises/`` and the public-case data.
+
+    With ``write=False`` nothing is written; the result still says which files would change.
+    """
+    solutions, exercises = Path(solutions).resolve(), Path(exercises).resolve()
+    if exercises == solutions:
+        raise GenerateError("the exercises folder must not be the solutions folder")
+    sources = sorted(solutions.glob("ex*.ipynb"))
+    if not sources:
+        raise GenerateError(f"no solution notebooks (ex*.ipynb) in {solutions}")
+    targets = [(exercises / p.name, render_exercise(p)) for p in sources]
+    targets.append((Path(data), render_data()))
+    written = []
+    for path, text in targets:
+        old = path.read_text(encoding="utf-8") if path.exists() else None
+        changed = old != text
+        if changed and write:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8")
+        written.append(Written(path, changed))
+    return written
