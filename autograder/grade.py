@@ -1,0 +1,422 @@
+"""Grade one submission: run it in its own kernel, then score its answers against the reference.
+
+The notebook's code cells run as they are, followed by one grader cell per question. Each grader
+cell calls the student's function on that question's cases (or reads the entered values) and
+prints the results as JSON behind a marker that changes with every grading. Back in this process
+the JSON is compared with the reference implementation; no object from the student's kernel is
+ever unpickled or imported here.
+
+Hidden cases are drawn from a generator seeded with a hash of the submitted file, so grading the
+same file twice gives the same cases and the same result.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import secrets
+import tempfile
+import time
+from dataclasses import dataclass, field
+from difflib import get_close_matches
+from pathlib import Path
+
+import numpy as np
+
+from . import kernel_side, runner
+from .checks import EXERCISES
+from .compare import Outcome, call_outcome, compare_item, compare_outputs, decode
+from .notebook import code_cells, identify, parse
+from .spec import GROUP_WEIGHTS, Exercise, FunctionQuestion, ValueQuestion
+
+KERNEL_SIDE_SOURCE = Path(kernel_side.__file__).read_text(encoding="utf-8")
+
+#: Gradescope visibility of each group of checks: hidden cases and the properties measured on
+#: them appear once grades are published; entered values are shown without the expected numbers.
+VISIBILITY = {
+    "public": "visible",
+    "answers": "visible",
+    "hidden": "after_published",
+    "properties": "after_published",
+}
+
+
+class CannotGrade(RuntimeError):
+    """The grader itself could not grade (the message says why); nothing was scored."""
+
+
+@dataclass
+class Limits:
+    """Time limits [s]: per student cell, per call of a student function, and for the probe."""
+
+    cell: float = 30.0
+    case: float = 10.0
+    probe: float = 5.0
+
+
+@dataclass
+class Group:
+    """One group of checks of a question (public, hidden, properties, or answers)."""
+
+    kind: str
+    weight: float
+    cases: list[tuple[str, Outcome]]
+
+    @property
+    def passed(self) -> int:
+        return sum(o.passed for _, o in self.cases)
+
+    @property
+    def fraction(self) -> float:
+        return self.passed / len(self.cases) if self.cases else 0.0
+
+    @property
+    def visibility(self) -> str:
+        return VISIBILITY[self.kind]
+
+
+@dataclass
+class QuestionResult:
+    qid: str
+    title: str
+    points: float
+    names: list[str]
+    groups: list[Group] = field(default_factory=list)
+    #: One sentence when the whole question failed for one reason (not done, missing, ...).
+    summary: str = ""
+
+    @property
+    def score(self) -> float:
+        total = sum(g.weight for g in self.groups)
+        if not total:
+            return 0.0
+        return round(self.points * sum(g.weight * g.fraction for g in self.groups) / total, 4)
+
+    @property
+    def status(self) -> str:
+        if self.score >= self.points - 1e-9:
+            return "full marks"
+        return "partial credit" if self.score > 0 else "no credit"
+
+
+@dataclass
+class CellProblem:
+    """A notebook cell that raised, ran out of time, or ended the kernel."""
+
+    cell: int
+    first_line: str
+    status: str
+    error: str
+    traceback: str = ""
+    note: str = ""
+
+
+@dataclass
+class GradeResult:
+    path: str
+    exercise: str | None
+    title: str
+    identified_by: str
+    seed: int | None
+    questions: list[QuestionResult]
+    problems: list[str] = field(default_factory=list)  # why the notebook scored nothing
+    cells: list[CellProblem] = field(default_factory=list)
+    #: Numbers of the cells that still raise NotImplementedError (unfinished answers).
+    unfinished: list[int] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def score(self) -> float:
+        return round(sum(q.score for q in self.questions), 4)
+
+    @property
+    def max_score(self) -> float:
+        return float(sum(q.points for q in self.questions))
+
+
+def submission_seed(data: bytes) -> int:
+    """Seed of the hidden cases: the first 8 bytes of the file's SHA-256."""
+    return int.from_bytes(hashlib.sha256(data).digest()[:8], "big")
+
+
+def hidden_cases(exercise: Exercise, seed: int) -> dict[str, list]:
+    """The hidden cases of every function question, drawn reproducibly from ``seed``."""
+    out = {}
+    for n, q in enumerate(exercise.questions):
+        if isinstance(q, FunctionQuestion):
+            out[q.qid] = q.hidden(np.random.default_rng([seed, n]))
+    return out
+
+
+def _grader_cell(spec: dict, marker: str) -> str:
+    """Source of the cell that answers one question inside the student's kernel."""
+    return (
+        "def __autograder_cell():\n"
+        "    import json\n"
+        "    ns = {'__name__': 'autograder_kernel_side'}\n"
+        f"    exec(compile({KERNEL_SIDE_SOURCE!r}, '<autograder>', 'exec'), ns)\n"
+        f"    payload = ns['answer_question'](globals(), json.loads({json.dumps(spec)!r}))\n"
+        f"    print({marker!r} + ns['dumps'](payload), flush=True)\n"
+        "\n"
+        "\n"
+        "__autograder_cell()\n"
+        "del __autograder_cell\n"
+    )
+
+
+def _payload(run: runner.CellRun, marker: str):
+    for line in run.stdout.splitlines():
+        if line.startswith(marker):
+            try:
+                return json.loads(line[len(marker) :])
+            except json.JSONDecodeError:
+                return None
+    return None
+
+
+def _empty(exercise: Exercise, why: str) -> list[QuestionResult]:
+    return [
+        QuestionResult(q.qid, q.title, q.points, q.names, summary=why) for q in exercise.questions
+    ]
+
+
+def grade_file(
+    path, *, exercise: str | None = None, limits: Limits | None = None, seed: int | None = None
+) -> GradeResult:
+    """Grade the notebook at ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The submission.
+    exercise : str, optional
+        Grade as this exercise ("ex1"); by default the notebook's metadata decides (then its
+        file name). A notebook whose metadata names another exercise scores nothing.
+    limits : Limits, optional
+        Time limits.
+    seed : int, optional
+        Seed of the hidden cases; by default derived from the file's bytes.
+
+    Raises
+    ------
+    CannotGrade
+        When the file cannot be read, no exercise can be decided, or no kernel starts.
+    """
+    t0 = time.monotonic()
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise CannotGrade(f"cannot read {path}: {exc.strerror or exc}") from None
+    sub = parse(path, data)
+    who = identify(sub, exercise)
+    if who.key is None:
+        raise CannotGrade(who.how)
+    ex = EXERCISES[who.key]
+    result = GradeResult(str(path), ex.key, ex.title, who.how, None, [], notes=list(sub.notes))
+    if sub.nb is None or who.mismatch:
+        why = sub.problem or who.mismatch
+        result.problems.append(why)
+        result.questions = _empty(ex, "not graded: " + why)
+        result.seconds = time.monotonic() - t0
+        return result
+    limits = limits or Limits()
+    result.seed = submission_seed(data) if seed is None else seed
+    _grade_notebook(sub.nb, ex, result, limits)
+    result.seconds = time.monotonic() - t0
+    return result
+
+
+def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> None:
+    hidden = hidden_cases(ex, result.seed)
+    cells = code_cells(nb)
+    marker = f"@@autograder-{secrets.token_hex(8)}@@"
+    specs = []
+    for q in ex.questions:
+        spec = {"qid": q.qid, "kind": q.kind, "names": q.names, "timeout": limits.case}
+        if isinstance(q, FunctionQuestion):
+            spec["cases"] = [c.to_json() for c in (*q.public, *hidden[q.qid])]
+            spec["isolate"] = q.isolate
+        specs.append(spec)
+    sources = [src for _, src in cells] + [_grader_cell(s, marker) for s in specs]
+    n_student = len(cells)
+    timeouts = [limits.cell] * n_student + [
+        limits.case * max(1, len(s.get("cases", []))) + 10 for s in specs
+    ]
+    with tempfile.TemporaryDirectory(prefix="autograder-") as cwd:
+        try:
+            execution = runner.execute(
+                sources,
+                timeouts,
+                cwd=cwd,
+                probe_timeout=limits.probe,
+                full_stdout=set(range(n_student, len(sources))),
+            )
+        except runner.KernelUnavailable as exc:
+            raise CannotGrade(str(exc)) from None
+    for (number, src), run in zip(cells, execution.runs[:n_student]):
+        _note_cell(result, number, src, run)
+    for q, run in zip(ex.questions, execution.runs[n_student:]):
+        payload = _payload(run, marker)
+        if payload is None:
+            result.questions.append(
+                QuestionResult(q.qid, q.title, q.points, q.names, summary=_lost(run, q))
+            )
+        elif isinstance(q, FunctionQuestion):
+            result.questions.append(_score_function(q, hidden[q.qid], payload))
+        else:
+            result.questions.append(_score_values(q, payload))
+
+
+def _lost(run: runner.CellRun, q) -> str:
+    what = ", ".join(q.names)
+    if run.status == "died":
+        return f"the kernel died while {what} was being graded (os._exit, a crash, or memory)"
+    if run.status in ("timeout", "unresponsive"):
+        return f"grading {what} ran out of time and the kernel did not recover"
+    if run.status == "not_run":
+        return f"{what} could not be graded: the kernel was lost too many times"
+    return f"grading {what} produced no result ({run.ename}: {run.evalue})".rstrip(": ()")
+
+
+def _note_cell(result: GradeResult, number: int, src: str, run: runner.CellRun) -> None:
+    if run.status == "ok":
+        return
+    if run.status == "error" and run.ename == "NotImplementedError":
+        result.unfinished.append(number)
+        return
+    first = next((ln.strip() for ln in src.splitlines() if ln.strip()), "")
+    error = {
+        "error": f"raised {run.ename}: {run.evalue}".rstrip(": "),
+        "timeout": "ran out of time and was interrupted",
+        "unresponsive": "ran out of time and the kernel did not respond to an interrupt",
+        "died": "ended the kernel (os._exit, a crash, or memory)",
+        "not_run": "was not run",
+    }.get(run.status, run.status)
+    result.cells.append(CellProblem(number, first[:70], run.status, error, run.traceback, run.note))
+
+
+def _missing(q, payload, name) -> str:
+    defined = payload.get("defined", [])
+    close = get_close_matches(name, defined, n=3, cutoff=0.8)
+    text = f"`{name}` is not defined after running the notebook"
+    if close:
+        return (
+            text + f"; found {', '.join(f'`{c}`' for c in close)}: was it renamed? "
+            f"Keep the name `{name}`"
+        )
+    return text + "; was its cell deleted, or did the cell fail before defining it?"
+
+
+def _score_function(q: FunctionQuestion, hidden, payload) -> QuestionResult:
+    res = QuestionResult(q.qid, q.title, q.points, q.names)
+    status = payload.get("status")
+    if status == "missing":
+        res.summary = _missing(q, payload, q.name) + f" (expected `def {q.signature}`)"
+        return res
+    if status == "not_callable":
+        res.summary = (
+            f"`{q.name}` is a {payload.get('type')}, not a function (expected `def {q.signature}`)"
+        )
+        return res
+    cases = [*q.public, *hidden]
+    calls = payload.get("cases", [])
+    if len(calls) != len(cases):
+        res.summary = "the grading cell returned an unexpected number of results"
+        return res
+    names = [o.name for o in q.outputs]
+    tols = [o.tol for o in q.outputs]
+    outcomes, gots = [], []
+    for case, call in zip(cases, calls):
+        o = call_outcome(call)
+        got = None
+        if o is None:
+            got = decode(call["value"])
+            o = compare_outputs(got, q.expected(case), names, tols)
+        outcomes.append((f"{case.label}: {case.call_text(q.name)}", o))
+        gots.append(got if call.get("status") == "ok" else _NO_RESULT)
+    n_pub = len(q.public)
+    groups = [("public", outcomes[:n_pub]), ("hidden", outcomes[n_pub:])]
+    if q.properties:
+        props = []
+        for prop in q.properties:
+            for case, got, (_, o) in zip(hidden, gots[n_pub:], outcomes[n_pub:]):
+                label = f"{prop.name}, {case.label}: {case.call_text(q.name)}"
+                if got is _NO_RESULT:
+                    props.append(
+                        (
+                            label,
+                            Outcome(
+                                False, got=o.got, problem="no result to check", status=o.status
+                            ),
+                        )
+                    )
+                    continue
+                try:
+                    ok, message = prop.check(case, got)
+                except Exception as exc:  # a property must never crash the grading
+                    ok, message = False, f"could not check ({type(exc).__name__}: {exc})"
+                props.append(
+                    (
+                        label,
+                        Outcome(
+                            bool(ok), problem="" if ok else message, status="ok" if ok else "wrong"
+                        ),
+                    )
+                )
+        groups.append(("properties", props))
+    weights = {k: GROUP_WEIGHTS[k] for k, _ in groups}
+    if not q.properties:
+        weights["hidden"] = GROUP_WEIGHTS["hidden"] + GROUP_WEIGHTS["properties"]
+    res.groups = [Group(k, weights[k], cs) for k, cs in groups]
+    if all(o.status == "not_implemented" for _, o in outcomes):
+        res.summary = f"not done yet: `{q.name}` still raises NotImplementedError"
+    return res
+
+
+_NO_RESULT = object()
+
+
+def _score_values(q: ValueQuestion, payload) -> QuestionResult:
+    res = QuestionResult(q.qid, q.title, q.points, q.names)
+    values = payload.get("values", {})
+    cases = []
+    unanswered = []
+    for item in q.items:
+        entry = values.get(item.name, {"status": "missing"})
+        n = len(item.labels) if item.elementwise else 1
+        labels = [f"{item.name}[{i}] ({lab})" for i, lab in enumerate(item.labels)] or [item.name]
+        if entry.get("status") != "ok":
+            why = _missing(q, payload, item.name)
+            cases += [
+                (lab, Outcome(False, got="not defined", problem=why, status="missing"))
+                for lab in labels[:n]
+            ]
+            unanswered.append(item.name)
+            continue
+        got = decode(entry["value"])
+        if got is None:
+            unanswered.append(item.name)
+            cases += [
+                (
+                    lab,
+                    Outcome(
+                        False, got="None", problem="not answered yet", status="not_implemented"
+                    ),
+                )
+                for lab in labels[:n]
+            ]
+            continue
+        cases += compare_item(
+            got,
+            item.expected_value(),
+            item.tol,
+            elementwise=item.elementwise,
+            labels=item.labels,
+            name=item.name,
+        )
+    res.groups = [Group("answers", 1.0, cases)]
+    if len(unanswered) == len(q.items):
+        res.summary = f"not done yet: {', '.join(unanswered)} not answered"
+    return res

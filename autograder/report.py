@@ -1,0 +1,169 @@
+"""Grading results as a terminal report and as Gradescope's ``results.json``.
+
+The terminal report is for whoever runs the grader: every question with its points, then for
+each question short of full marks the failing cases (case, got, expected, tolerance, then any
+traceback), then problems with the notebook's own cells.
+
+The Gradescope form has one test per group of checks of each question. Public cases are visible
+at once; hidden cases and the properties measured on them become visible when grades are
+published; entered values are shown as right or wrong without the expected numbers.
+"""
+
+from __future__ import annotations
+
+from .compare import outcome_lines
+from .grade import GradeResult, Group, QuestionResult
+
+GROUP_NAMES = {
+    "public": "public cases",
+    "hidden": "hidden cases",
+    "properties": "property checks",
+    "answers": "answers",
+}
+#: Failing cases shown per group (the rest are counted).
+SHOWN = {"public": 10, "answers": 10, "hidden": 3, "properties": 3}
+
+
+def _pts(x: float) -> str:
+    return f"{x:.2f}"
+
+
+def _group_lines(g: Group, *, reveal: bool = True, indent: str = "  ") -> list[str]:
+    word = "right" if g.kind == "answers" else "pass"
+    lines = [f"{indent}{GROUP_NAMES[g.kind]}: {g.passed} of {len(g.cases)} {word}"]
+    failing = [(label, o) for label, o in g.cases if not o.passed]
+    not_done = [o for _, o in failing if o.status == "not_implemented"]
+    if failing and len(not_done) == len(failing):
+        lines.append(f"{indent}  (not done yet: NotImplementedError)")
+        return lines
+    for label, o in failing[: SHOWN[g.kind]]:
+        lines += outcome_lines(label, o, indent + "  ", reveal=reveal)
+    if len(failing) > SHOWN[g.kind]:
+        lines.append(f"{indent}  ... and {len(failing) - SHOWN[g.kind]} more failing")
+    return lines
+
+
+def question_lines(q: QuestionResult, *, reveal: bool = True) -> list[str]:
+    lines = [f"{q.qid} {q.title}: {_pts(q.score)} / {q.points:g}"]
+    if q.summary:
+        lines.append(f"  {q.summary}")
+        if not q.groups or all(
+            o.status in ("not_implemented", "missing") for g in q.groups for _, o in g.cases
+        ):
+            return lines
+    for g in q.groups:
+        lines += _group_lines(g, reveal=reveal)
+    return lines
+
+
+def notebook_lines(result: GradeResult) -> list[str]:
+    lines = []
+    for c in result.cells:
+        lines.append(f"  cell {c.cell} (`{c.first_line}`) {c.error}")
+        if c.note:
+            lines.append(f"      {c.note}")
+        if c.traceback:
+            lines += ["      " + ln for ln in c.traceback.rstrip().splitlines()[-12:]]
+    if result.unfinished:
+        n = len(result.unfinished)
+        cells = ", ".join(str(c) for c in result.unfinished)
+        lines.append(
+            f"  {'cells' if n > 1 else 'cell'} {cells} still raise{'' if n > 1 else 's'} "
+            "NotImplementedError (unfinished answers)"
+        )
+    return lines
+
+
+def terminal(result: GradeResult) -> str:
+    """The full report as text."""
+    out = [f"{result.title}", f"File: {result.path}"]
+    how = f"Graded as {result.exercise} ({result.identified_by})"
+    if result.seed is not None:
+        how += f"; hidden cases seeded {result.seed:#018x}"
+    out.append(how)
+    for note in result.notes:
+        out.append(f"Note: {note}")
+    for problem in result.problems:
+        out.append(f"NOT GRADED: {problem}")
+    out.append("")
+    width = 58
+    for q in result.questions:
+        name = f"{q.qid}  {q.title} "
+        out.append(f"  {name.ljust(width, '.')} {_pts(q.score):>6} / {q.points:<3g} {q.status}")
+    out.append(f"  {'Total'.ljust(width)} {_pts(result.score):>6} / {result.max_score:g}")
+    detail = [q for q in result.questions if q.score < q.points - 1e-9 and not result.problems]
+    for q in detail:
+        out.append("")
+        out += question_lines(q)
+    nb = notebook_lines(result)
+    if nb:
+        out += ["", "Notebook cells", *nb]
+    return "\n".join(out) + "\n"
+
+
+def gradescope(result: GradeResult) -> dict:
+    """Gradescope's ``results.json`` for ``result``."""
+    tests = []
+    for q in result.questions:
+        if not q.groups:
+            tests.append(
+                {
+                    "name": f"{q.qid} {q.title}",
+                    "number": q.qid,
+                    "score": 0.0,
+                    "max_score": float(q.points),
+                    "status": "failed",
+                    "output": q.summary,
+                    "visibility": "visible",
+                }
+            )
+            continue
+        total = sum(g.weight for g in q.groups)
+        for k, g in enumerate(q.groups, start=1):
+            max_score = round(q.points * g.weight / total, 4)
+            score = round(max_score * g.fraction, 4)
+            text = _group_lines(g, reveal=g.kind != "answers", indent="")
+            if q.summary and k == 1:
+                text.insert(0, q.summary)
+            tests.append(
+                {
+                    "name": f"{q.qid} {q.title}: {GROUP_NAMES[g.kind]}",
+                    "number": f"{q.qid}.{k}",
+                    "score": score,
+                    "max_score": max_score,
+                    "status": "passed" if g.passed == len(g.cases) else "failed",
+                    "output": "\n".join(text),
+                    "visibility": g.visibility,
+                }
+            )
+    summary = [f"{result.title}: {_pts(sum(t['score'] for t in tests))} / {result.max_score:g}"]
+    summary += [f"NOT GRADED: {p}" for p in result.problems]
+    summary += [f"Note: {n}" for n in result.notes]
+    nb = notebook_lines(result)
+    if nb:
+        summary += ["", "Notebook cells", *nb]
+    return {
+        "score": round(sum(t["score"] for t in tests), 4),
+        "execution_time": round(result.seconds, 2),
+        "output": "\n".join(summary),
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": tests,
+        "extra_data": {
+            "exercise": result.exercise,
+            "max_score": result.max_score,
+            "seed": result.seed,
+            "identified_by": result.identified_by,
+        },
+    }
+
+
+def not_graded(reason: str) -> dict:
+    """``results.json`` when the grader could not grade at all."""
+    return {
+        "score": 0.0,
+        "output": f"NOT GRADED: {reason}",
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": [],
+    }
