@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: env vendor book book-instructor test lint lab clean
+.PHONY: env vendor book book-instructor test lint lab bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -58,6 +58,10 @@ lint: $(STAMP)
 test: $(STAMP) lint
 	@bash scripts/ensure-chromium
 	$(BIN)/pytest tests chapters solutions exercises --nbval-lax
+
+# Measurements against baselines run side by side; writes benchmarks/results.md.
+bench: $(STAMP) $(VENDOR)
+	$(BIN)/python -m benchmarks
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=$(CURDIR)

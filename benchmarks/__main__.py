@@ -19,7 +19,7 @@ def table(rows: list[dict]) -> str:
     ]
     for r in rows:
         ratio = "" if r["ratio"] is None else f"{r['ratio']:.2f}x"
-        met = "yes" if r["met"] else "**no**"
+        met = {True: "yes", False: "**no**", None: ""}[r["met"]]
         lines.append(
             f"| {r['group']} | {r['what']} | {r['value']} | {r['baseline']} | {ratio} "
             f"| {r['target']} | {met} |"
