@@ -2,6 +2,7 @@
 
 import base64
 import io
+import json
 import re
 
 import numpy as np
@@ -75,3 +76,16 @@ def test_static_html_links_the_notebook_and_ids_are_unique():
     assert 'aria-label="T"' in a and 'aria-live="polite"' in a
     src = re.search(r'class="tg-still" src="data:image/png;base64,([^"]+)"', a).group(1)
     assert Image.open(io.BytesIO(base64.b64decode(src))).mode == "P"  # palette frames
+
+
+def test_each_frame_carries_the_readout_the_live_figure_prints():
+    fig = cubic_explorer()
+    page = S.static_figure_html(fig)
+    data = json.loads(re.search(r'<script type="application/json">(.*?)</script>', page).group(1))
+    assert len(data["readout"]) == len(data["src"]) == fig.static_frames
+    for value, readout in zip(fig.static_values(), data["readout"]):
+        frame = fig.model(**{**fig.params, "T": value})
+        assert readout == fig.readout_html(frame)
+    assert len(set(data["readout"])) == fig.static_frames  # the coefficients change with T
+    # Under the still image: the default state's readout, the lesson's worked example.
+    assert "-0.75" in page.split('class="tg-anim"')[0]

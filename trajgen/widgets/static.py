@@ -31,14 +31,22 @@ NOTEBOOK_HREF = "#tg-notebook-download"
 
 _SERIAL = itertools.count(1)
 
+# Scoped to the figure; readout tables are unstyled in the book's theme otherwise.
+_STYLE = (
+    ".tg-static table.tg-readout{margin:0.3em 0}"
+    ".tg-static table.tg-readout td,.tg-static table.tg-readout th{padding:0.05em 0.45em;"
+    "text-align:right;font-variant-numeric:tabular-nums}"
+)
+
 _SCRIPT = """
 (function () {
   var root = document.getElementById(%(id)s);
   var frames = JSON.parse(root.querySelector('script[type="application/json"]').textContent);
   var img = root.querySelector('img.tg-frame'), range = root.querySelector('input'),
-      label = root.querySelector('.tg-value'), button = root.querySelector('button'), timer = null;
+      label = root.querySelector('.tg-value'), button = root.querySelector('button'),
+      readout = root.querySelector('.tg-anim > div.tg-readout'), timer = null;
   function show(i) {
-    img.src = frames.src[i]; img.alt = frames.alt[i];
+    img.src = frames.src[i]; img.alt = frames.alt[i]; readout.innerHTML = frames.readout[i];
     range.value = i; range.setAttribute('aria-valuetext', frames.label[i]);
     label.textContent = frames.label[i];
   }
@@ -101,25 +109,31 @@ def static_figure_html(figure) -> str:
     """HTML for ``figure`` (an :class:`~trajgen.widgets.base.InteractiveFigure`), no kernel.
 
     The default state as ``img.tg-still``; the main control's precomputed frames in
-    ``img.tg-frame``, scrubbed by an ``input[type=range]`` and played by a ``button``; a link
+    ``img.tg-frame``, scrubbed by an ``input[type=range]`` and played by a ``button``; under each
+    image its readout (``.tg-readout``, the numbers the live figure prints); a link
     (``a.tg-notebook``) to the chapter's notebook, where every control is live.
     """
     name = figure.main_control
     default = figure.params
     alt = figure.alt or type(figure).__name__
-    figure.update(figure.model(**default))
+    frame = figure.model(**default)
+    figure.update(frame)
     still = png_data_url(compact_png(render_png(figure.fig)))
-    pngs, labels = [], []
+    still_readout = figure.readout_html(frame)
+    pngs, labels, readouts = [], [], []
     for value in figure.static_values():
-        figure.update(figure.model(**{**default, name: value}))
+        frame = figure.model(**{**default, name: value})
+        figure.update(frame)
         pngs.append(compact_png(render_png(figure.fig)))
         labels.append(_label(name, value))
+        readouts.append(figure.readout_html(frame))
     figure.update(figure.model(**default))  # leave the figure as the controls say
     keep = thin_to_budget([len(p) for p in pngs], FIGURE_BUDGET)
     frames = {
         "src": [png_data_url(pngs[i]) for i in keep],
         "label": [labels[i] for i in keep],
         "alt": [f"{alt} ({labels[i]})" for i in keep],
+        "readout": [readouts[i] for i in keep],
     }
     # Unique on the page even for two identical figures; stable from one build to the next.
     digest = hashlib.sha1("".join(frames["src"]).encode()).hexdigest()[:10]
@@ -128,8 +142,9 @@ def static_figure_html(figure) -> str:
     code = html.escape(name)
     fit = 'style="max-width:100%;height:auto"'
     return (
-        f'<div class="tg-static" id="{uid}">'
+        f'<div class="tg-static" id="{uid}"><style>{_STYLE}</style>'
         f'<img class="tg-still" src="{still}" alt="{html.escape(alt)}" {fit}>'
+        f'<div class="tg-readout">{still_readout}</div>'
         f'<div class="tg-anim" role="group" aria-label="Precomputed animation of {code}" '
         'style="border:1px solid #999;border-radius:6px;padding:0.5em;margin-top:1em">'
         f'<p class="tg-caption">Precomputed: drag the slider or press Play to change '
@@ -138,6 +153,7 @@ def static_figure_html(figure) -> str:
         "(or use the launch button at the top of the page).</p>"
         f'<img class="tg-frame" src="{frames["src"][0]}" '
         f'alt="{html.escape(frames["alt"][0])}" {fit}>'
+        f'<div class="tg-readout">{frames["readout"][0]}</div>'
         f'<div class="tg-controls"><button type="button" aria-pressed="false">\u25b6 Play</button> '
         f'<input type="range" min="0" max="{len(frames["src"]) - 1}" step="1" value="0" '
         f'aria-label="{code}" style="width:60%;vertical-align:middle"> '
