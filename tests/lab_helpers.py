@@ -4,8 +4,8 @@
 folder in a temporary directory, so nothing is read from or written to the user's home.
 :class:`LabBrowser` drives ``/usr/bin/chromium`` through Playwright (no downloaded browser) with a
 fresh profile and lets through only requests to 127.0.0.1. :class:`NotebookPage` is one notebook
-opened in its own page: wait for the kernel, run it, read its cells, find its figures and work
-their controls the way a person does.
+opened in the browser's JupyterLab page: wait for the kernel, run it, read its cells, find its
+figures and work their controls the way a person does.
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ SERVER_START_S = 90
 KERNEL_IDLE_S = 90
 RUN_ALL_S = 180
 FIGURE_CHANGE_S = 20
-SETTLE_QUIET_S = 0.6
+SETTLE_QUIET_S = 0.4
 
 
 def _free_port() -> int:
@@ -226,8 +226,11 @@ class LabBrowser:
     def __init__(self, profile_dir: Path):
         self.profile_dir = profile_dir
         self.blocked: list[str] = []
+        self.console: list[str] = []
         self._pw = None
         self.context = None
+        self._page = None
+        self._pages = 0
 
     def start(self) -> LabBrowser:
         from playwright.sync_api import sync_playwright
@@ -249,6 +252,31 @@ class LabBrowser:
             self.stop()
             raise
         return self
+
+    def lab_page(self, base_url: str):
+        """The page holding JupyterLab, booted on first use or after :meth:`discard_page`."""
+        if self._page is not None and not self._page.is_closed():
+            return self._page
+        page = self.context.new_page()
+        page.on("console", lambda m: self.console.append(f"[{m.type}] {m.text}"))
+        page.on("pageerror", lambda e: self.console.append(f"[pageerror] {e}"))
+        page.set_default_timeout(30_000)
+        # A workspace of its own, so no layout from an earlier run is restored.
+        page.goto(f"{base_url}/lab/workspaces/e2e-{os.getpid()}-{self._pages}")
+        self._pages += 1
+        page.wait_for_function(
+            "() => window.jupyterapp && document.querySelector('#jp-main-statusbar')",
+            timeout=KERNEL_IDLE_S * 1000,
+        )
+        page.evaluate("async () => { await window.jupyterapp.restored; }")
+        self._page = page
+        return page
+
+    def discard_page(self) -> None:
+        """Close the page (after a failure), so the next notebook gets a freshly booted one."""
+        if self._page is not None and not self._page.is_closed():
+            self._page.close()
+        self._page = None
 
     def _route(self, route) -> None:
         url = route.request.url
@@ -352,7 +380,7 @@ _FIGURES_JS = f"""
 """
 
 # What a figure shows: a digest of every picture's bytes (the Image widget's blob, a canvas'
-# pixels) and the text of its HTML readouts. Only loaded pictures count.
+# pixels) and the markup of its HTML readouts. Only loaded pictures count.
 _STATE_JS = """
 async (el) => {
   const hex = buf => Array.from(new Uint8Array(buf)).map(b => b.toString(16).padStart(2, '0'))
@@ -368,8 +396,9 @@ async (el) => {
     const url = c.toDataURL('image/png');
     pictures.push(await digest(new TextEncoder().encode(url)));
   }
+  // The markup, not only the text: a readout may answer by emphasis (a row turning bold).
   const readout = Array.from(el.querySelectorAll('.widget-html, .widget-htmlmath'))
-      .map(e => e.innerText.trim()).join('\\n');
+      .map(e => e.innerHTML.trim()).join('\\n');
   return {pictures, readout};
 }
 """
@@ -377,40 +406,38 @@ async (el) => {
 # The operable controls of a figure, in the order a reader meets them.
 _CONTROLS_JS = """
 (el) => {
+  const kinds = [
+    ['.widget-slider', 'slider'],
+    ['.widget-play', 'play'],
+    ['.widget-toggle-buttons', 'toggle-buttons'],
+    ['.widget-toggle-button', 'toggle-button'],
+    ['.widget-checkbox', 'checkbox'],
+    ['.widget-dropdown', 'dropdown'],
+    ['.widget-radio-box', 'radio'],
+  ];
+  const known = kinds.map(k => k[0]).join(', ');
   const label = w => {
-    const l = w.querySelector('.widget-label');
-    return (l && l.innerText.trim()) || w.getAttribute('title') || '';
+    const texts = Array.from(w.querySelectorAll('.widget-label, label, span'))
+        .map(l => l.innerText.replace(/[\\u200b\\s]+/g, ' ').trim()).filter(t => t);
+    if (w.matches('button')) texts.unshift(w.innerText.trim());
+    return texts[0] || w.getAttribute('title') || '';
   };
   const controls = [];
-  const add = (kind, w, extra) => {
+  // Document order, so a checkbox that enables the sliders after it is met first.
+  for (const w of el.querySelectorAll(known)) {
+    const outer = w.parentElement && w.parentElement.closest(known);
+    if (outer) continue;  // a button inside a ToggleButtons group, a slider's parts...
+    const kind = kinds.find(k => w.matches(k[0]))[1];
+    if (kind === 'slider' && !w.querySelector('.noUi-handle')) continue;
     const n = controls.length;
     w.setAttribute('data-e2e-control', String(n));
-    controls.push(Object.assign({index: n, kind, label: label(w)}, extra || {}));
-  };
-  el.querySelectorAll('.widget-slider').forEach(w => {
-    const h = w.querySelector('.noUi-handle');
-    if (!h) return;
-    add('slider', w, {
-      now: parseFloat(h.getAttribute('aria-valuenow')),
-      min: parseFloat(h.getAttribute('aria-valuemin')),
-      max: parseFloat(h.getAttribute('aria-valuemax')),
-      disabled: w.querySelector('.noUi-target[disabled]') !== null,
-    });
-  });
-  el.querySelectorAll('.widget-play').forEach(w => add('play', w));
-  el.querySelectorAll('.widget-toggle-buttons').forEach(w => add('toggle-buttons', w, {
-    options: Array.from(w.querySelectorAll('button')).map(b => b.innerText.trim()),
-  }));
-  el.querySelectorAll('.widget-toggle-button').forEach(w => add('toggle-button', w));
-  el.querySelectorAll('.widget-checkbox').forEach(w => add('checkbox', w));
-  el.querySelectorAll('.widget-dropdown').forEach(w => add('dropdown', w, {
-    options: Array.from(w.querySelectorAll('option')).map(o => o.innerText.trim()),
-  }));
-  el.querySelectorAll('.widget-radio-box').forEach(w => add('radio', w));
+    const c = {index: n, kind, label: label(w)};
+    if (kind === 'toggle-buttons')
+      c.options = Array.from(w.querySelectorAll('button')).map(b => b.innerText.trim());
+    controls.push(c);
+  }
   // Anything else that takes input is reported, so a new kind of control is not silently
   // left untested.
-  const known = '.widget-slider, .widget-play, .widget-toggle-buttons, .widget-toggle-button, '
-      + '.widget-checkbox, .widget-dropdown, .widget-radio-box';
   const other = Array.from(el.querySelectorAll(
       '.widget-button, .widget-text, .widget-textarea, .widget-select, .widget-select-multiple, '
       + '.widget-colorpicker, .widget-datepicker, .widget-combobox, .widget-tagsinput'))
@@ -444,6 +471,12 @@ _VALUE_JS = """
 """
 
 
+_DISABLED_JS = """
+(w) => w.querySelector('[disabled], .noUi-target[disabled]') !== null
+    || w.matches('[disabled]')
+"""
+
+
 @dataclass
 class Operation:
     """One control worked by hand and what the figure did in answer."""
@@ -454,8 +487,11 @@ class Operation:
     after: str = ""
     picture_changed: bool = False
     readout_changed: bool = False
+    skipped: str = ""
 
     def __str__(self) -> str:
+        if self.skipped:
+            return f"{self.control}: not operated ({self.skipped})"
         moved = f" ({self.before} -> {self.after})" if self.before or self.after else ""
         seen = ", ".join(
             s
@@ -474,25 +510,36 @@ class FigureReport:
 
 
 class NotebookPage:
-    """One notebook open in its own JupyterLab page."""
+    """One notebook opened in the browser's JupyterLab page (File > Open, as a person does)."""
 
     def __init__(self, browser: LabBrowser, server: LabServer, path: str):
         self.server = server
         self.path = path
-        self.console: list[str] = []
-        self.page = browser.context.new_page()
-        self.page.on("console", lambda m: self.console.append(f"[{m.type}] {m.text}"))
-        self.page.on("pageerror", lambda e: self.console.append(f"[pageerror] {e}"))
-        self.page.set_default_timeout(30_000)
+        self.page = browser.lab_page(server.base_url)
+        self._console = browser.console
+        self._console_from = len(browser.console)
         self.focus = None  # the figure being worked, shown in a failure screenshot
+
+    @property
+    def console(self) -> list[str]:
+        """Browser console lines since this notebook was opened."""
+        return self._console[self._console_from :]
 
     # -- opening and running ------------------------------------------------------------------
     def open(self) -> None:
-        # A workspace of its own, so nothing from an earlier page is restored beside it.
-        workspace = re.sub(r"[^A-Za-z0-9]+", "-", self.path).strip("-")
-        self.page.goto(f"{self.server.base_url}/lab/workspaces/{workspace}/tree/{self.path}")
+        """Open the notebook, make it the current tab and wait until its kernel is idle."""
+        self.page.evaluate(
+            "(path) => { window.jupyterapp.commands.execute('docmanager:open', {path}); }",
+            self.path,
+        )
         self.page.wait_for_function(
-            f"(path) => window.jupyterapp && ({_PANEL_JS})(path)",
+            f"""(path) => {{
+              const panel = ({_PANEL_JS})(path);
+              if (!panel) return false;
+              window.jupyterapp.shell.activateById(panel.id);
+              panel.node.setAttribute('data-e2e-notebook', path);
+              return window.jupyterapp.shell.currentWidget === panel;
+            }}""",
             arg=self.path,
             timeout=KERNEL_IDLE_S * 1000,
         )
@@ -524,23 +571,6 @@ class NotebookPage:
         self.wait_kernel_idle(RUN_ALL_S)
         return bool(ok)
 
-    def run_each_cell(self) -> None:
-        """Run the cells one after another, as a student pressing Shift+Enter does.
-
-        Unlike Run All, this goes on past a cell that raises (an exercise stub).
-        """
-        n = self.page.evaluate(f"(path) => ({_PANEL_JS})(path).content.widgets.length", self.path)
-        for i in range(n):
-            self.page.evaluate(
-                f"""async ([path, i]) => {{
-                  const panel = ({_PANEL_JS})(path);
-                  panel.content.activeCellIndex = i;
-                  await window.jupyterapp.commands.execute('notebook:run-cell');
-                }}""",
-                [self.path, i],
-            )
-            self.wait_kernel_idle(RUN_ALL_S)
-
     def cells(self) -> list[dict]:
         return self.page.evaluate(_CELLS_JS, self.path)
 
@@ -552,17 +582,18 @@ class NotebookPage:
         )
 
     def close(self) -> None:
-        try:
-            self.shutdown_kernel()
-        finally:
-            self.page.close()
+        """Shut the kernel down and drop the tab unsaved (the served file stays as it was)."""
+        self.shutdown_kernel()
+        self.page.evaluate(
+            f"(path) => {{ const p = ({_PANEL_JS})(path); if (p) p.dispose(); }}", self.path
+        )
 
     # -- figures --------------------------------------------------------------------------------
     def figures(self) -> list[dict]:
         return self.page.evaluate(_FIGURES_JS, self.path)
 
     def figure(self, fig_id: str):
-        return self.page.locator(f'[data-e2e-figure="{fig_id}"]')
+        return self.page.locator(f'[data-e2e-notebook="{self.path}"] [data-e2e-figure="{fig_id}"]')
 
     def state(self, fig) -> dict:
         return fig.evaluate(_STATE_JS)
@@ -615,6 +646,9 @@ class NotebookPage:
             control=f"{kind} {control['label']!r}" if control["label"] else kind, action=""
         )
         before = self.settle(fig)
+        if ctl.evaluate(_DISABLED_JS):
+            op.skipped = "disabled"
+            return op
         op.before = ctl.evaluate(_VALUE_JS, kind)
         if kind == "slider":
             # Keyboard on the focused handle; at the top of its range it goes the other way.
@@ -635,8 +669,11 @@ class NotebookPage:
             target = next(i for i, t in enumerate(control["options"]) if t != op.before)
             buttons.nth(target).click()
             op.action = f"click {control['options'][target]!r}"
-        elif kind in ("toggle-button", "checkbox"):
-            ctl.locator("button, input").first.click()
+        elif kind == "toggle-button":
+            ctl.click()
+            op.action = "click"
+        elif kind == "checkbox":
+            ctl.locator("input").first.click()
             op.action = "click"
         elif kind == "dropdown":
             select = ctl.locator("select")
@@ -658,6 +695,36 @@ class NotebookPage:
         op.picture_changed = now["pictures"] != before["pictures"]
         op.readout_changed = now["readout"] != before["readout"]
         return op
+
+    def work_figures(self, figures: list[dict], cells: list[dict]):
+        """Operate every control of every figure; returns (reports, failures).
+
+        Each control must change the picture; where the figure has a readout, that too.
+        """
+        reports, failures = [], []
+        for f in figures:
+            fig = self.figure(f["id"])
+            self.focus = fig
+            lines = [ln for ln in cells[f["cell"]]["source"].splitlines() if ln.strip()]
+            name = f"cell {f['cell'] + 1} `{lines[-1].strip() if lines else ''}`"
+            start = self.wait_rendered(fig)
+            found = self.controls(fig)
+            report = FigureReport(name, bool(start["readout"]), other_inputs=found["other"])
+            reports.append(report)
+            if not found["controls"]:
+                failures.append(f"{name}: no control found to operate ({found})")
+            for control in found["controls"]:
+                op = self.operate(fig, control, readout=report.has_readout)
+                report.operations.append(op)
+                if op.skipped:
+                    continue
+                if not op.picture_changed:
+                    failures.append(f"{name}: {op} -- the picture did not change")
+                elif report.has_readout and not op.readout_changed:
+                    failures.append(f"{name}: {op} -- the readout did not change")
+            if not any(not op.skipped for op in report.operations) and found["controls"]:
+                failures.append(f"{name}: every control was disabled")
+        return reports, failures
 
     # -- failure evidence ---------------------------------------------------------------------
     def save_evidence(self, folder: Path, name: str) -> list[Path]:

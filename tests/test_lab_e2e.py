@@ -28,7 +28,6 @@ import pytest
 from lab_helpers import (
     CHROMIUM,
     ROOT,
-    FigureReport,
     LabBrowser,
     LabServer,
     NotebookPage,
@@ -101,20 +100,31 @@ def lab(request) -> Lab:
 
 @contextmanager
 def opened(lab: Lab, path: Path):
-    """The notebook open in a fresh page; on failure its evidence is saved, always closed."""
-    nb = NotebookPage(lab.browser, lab.server, _rel(path))
+    """The notebook open in JupyterLab; on failure its evidence is saved; always closed."""
     blocked_before = len(lab.browser.blocked)
     name = _id(path).replace("/", "__")
+    nb, failed = None, True
     try:
+        nb = NotebookPage(lab.browser, lab.server, _rel(path))
         yield nb
         blocked = lab.browser.blocked[blocked_before:]
         assert not blocked, f"the page asked for outside resources (blocked): {blocked}"
-    except BaseException:
-        nb.save_evidence(lab.artifacts, name)
-        (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
-        raise
+        failed = False
     finally:
-        nb.close()
+        if failed:
+            lab.artifacts.mkdir(parents=True, exist_ok=True)
+            (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
+            if nb is not None:
+                nb.save_evidence(lab.artifacts, name)
+            else:
+                (lab.artifacts / f"{name}.console.txt").write_text("\n".join(lab.browser.console))
+        try:
+            if nb is not None:
+                nb.close()
+        except Exception:
+            failed = True
+        if failed:  # the next notebook gets a freshly booted JupyterLab
+            lab.browser.discard_page()
 
 
 def _cell_problems(cells: list[dict], allow_stub_errors: bool) -> list[str]:
@@ -161,11 +171,6 @@ def _wait_widgets_rendered(nb: NotebookPage) -> list[dict]:
         time.sleep(0.2)
 
 
-def _figure_name(cells: list[dict], index: int) -> str:
-    lines = [ln for ln in cells[index]["source"].strip().splitlines() if ln.strip()]
-    return f"cell {index + 1} `{lines[-1].strip() if lines else ''}`"
-
-
 @pytest.mark.parametrize("path", CHAPTERS, ids=_id)
 def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
     with opened(lab, path) as nb:
@@ -185,28 +190,7 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
         if uses_widgets:
             assert figures, f"{_rel(path)} imports trajgen.widgets but shows no figure"
 
-        reports, failures = [], []
-        for f in figures:
-            fig = nb.figure(f["id"])
-            nb.focus = fig
-            report_name = _figure_name(cells, f["cell"])
-            start = nb.wait_rendered(fig)
-            found = nb.controls(fig)
-            report = FigureReport(
-                report_name, has_readout=bool(start["readout"]), other_inputs=found["other"]
-            )
-            reports.append(report)
-            usable = [c for c in found["controls"] if not c.get("disabled")]
-            if not usable:
-                failures.append(f"{report_name}: no control found to operate ({found})")
-                continue
-            for control in usable:
-                op = nb.operate(fig, control, readout=report.has_readout)
-                report.operations.append(op)
-                if not op.picture_changed:
-                    failures.append(f"{report_name}: {op} -- the picture did not change")
-                elif report.has_readout and not op.readout_changed:
-                    failures.append(f"{report_name}: {op} -- the readout did not change")
+        reports, failures = nb.work_figures(figures, cells)
 
         t3 = time.monotonic()
         lines = [
