@@ -56,7 +56,8 @@ def test_default_figure_draws_the_curve_arrows_and_readout():
     assert (x[0], y[0]) == pytest.approx((0, 0)) and (x[-1], y[-1]) == pytest.approx((5, 5))
     start, tip = fig.arrows["start"].get_position(), fig.arrows["start"].xy
     assert np.arctan2(tip[1] - start[1], tip[0] - start[0]) == pytest.approx(-np.pi / 2)
-    assert "θ = -90.0°" in fig.readout.value and "peak speed on the way 0.901" in fig.readout.value
+    assert fig.readout.value.count("<td>-90.0°</td>") == 4  # asked and achieved, both ends
+    assert "peak speed on the way 0.901" in fig.readout.value
     assert fig.image.value[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -126,7 +127,7 @@ def test_start_equal_to_goal_at_rest_shows_a_message():
 def test_zero_speed_at_an_end_notes_the_heading_is_not_imposed():
     fig = boundary_conditions(start_V=0.0)
     assert not fig.message.get_visible()
-    assert "θ = undefined" in fig.readout.value and "V = 0 at the start" in fig.readout.value
+    assert "<td>undefined</td>" in fig.readout.value and "V = 0 at the start" in fig.readout.value
 
 
 def test_doubling_back_is_noted_as_a_cusp():

@@ -11,7 +11,7 @@ from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_me
 from .models.boundary_conditions import boundary_conditions_frame
 
 ARROW = 1.2  # heading arrow length on the floor [m]
-HALF_SPAN = 6.8  # the floor shows at least [-HALF_SPAN, HALF_SPAN] in x and y [m]
+HALF_SPAN = 6.6  # the floor shows at least [-HALF_SPAN, HALF_SPAN] in x and y [m]
 
 
 def _deg(rad: float) -> str:
@@ -44,7 +44,7 @@ class BoundaryConditions(InteractiveFigure):
         return boundary_conditions_frame(**p)
 
     def build(self, frame):
-        grid = self.fig.add_gridspec(2, 2, width_ratios=[1.1, 1])
+        grid = self.fig.add_gridspec(2, 2, width_ratios=[1.3, 1])
         ax = self.ax_map = self.fig.add_subplot(grid[:, 0])
         self.ax_xy = self.fig.add_subplot(grid[0, 1])
         self.ax_v = self.fig.add_subplot(grid[1, 1], sharex=self.ax_xy)
@@ -54,8 +54,8 @@ class BoundaryConditions(InteractiveFigure):
             [], [], s=14, color=COLORS["black"], zorder=4, label="equal time steps"
         )
         self.robots = {
-            "start": robot_patch(ax, COLORS["orange"], scale=1.1),
-            "goal": robot_patch(ax, COLORS["green"], scale=1.1),
+            "start": robot_patch(ax, COLORS["orange"], scale=1.4),
+            "goal": robot_patch(ax, COLORS["green"], scale=1.4),
         }
         # Annotations as arrows: tail at the robot (``xyann``), tip along the heading (``xy``).
         self.arrows = {
@@ -128,18 +128,18 @@ class BoundaryConditions(InteractiveFigure):
             return f"<b>{html.escape(frame['message'])}</b>"
         a = frame["achieved"]
         rows = []
-        for name, pose, tag in (("t = 0", frame["start"], "0"), ("t = T", frame["goal"], "T")):
+        for end, pose, tag in (("start", frame["start"], "0"), ("goal", frame["goal"], "T")):
             x, y, theta, V = pose
-            rows.append(
-                f"<tr><td>{name}</td><td>x = {x:.2f} m</td><td>y = {y:.2f} m</td>"
-                f"<td>θ = {np.degrees(theta):.1f}°</td><td>V = {V:.2f} m/s</td>"
-                f"<td>&nbsp;→&nbsp;</td><td>x = {a['x' + tag]:.2f}</td><td>y = {a['y' + tag]:.2f}"
-                f"</td><td>θ = {_deg(a['theta' + tag])}</td><td>V = {a['V' + tag]:.2f}</td></tr>"
-            )
+            got = (a["x" + tag], a["y" + tag], a["theta" + tag], a["V" + tag])
+            for label, (px, py, th, v) in (("asked", (x, y, theta, V)), ("trajectory", got)):
+                rows.append(
+                    f"<tr><td>{end} (t = {tag}), {label}</td><td>{px:.2f}</td><td>{py:.2f}</td>"
+                    f"<td>{_deg(th)}</td><td>{v:.2f}</td></tr>"
+                )
         notes = "".join(f"<br>{html.escape(n)}" for n in frame["notes"])
         return (
-            "<table class='tg-readout'><tr><th></th><th colspan=4>asked</th><th></th>"
-            f"<th colspan=4>the trajectory gives</th></tr>{''.join(rows)}</table>"
+            "<table class='tg-readout'><tr><th></th><th>x [m]</th><th>y [m]</th><th>θ</th>"
+            f"<th>V [m/s]</th></tr>{''.join(rows)}</table>"
             f"T = {frame['T']:.1f} s, peak speed on the way {frame['peak_V']:.3f} m/s{notes}"
         )
 
