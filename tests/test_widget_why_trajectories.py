@@ -158,6 +158,8 @@ def test_static_form_animates_both_drives(monkeypatch):
     fig = why_trajectories()
     page = fig._repr_mimebundle_()["text/html"]
     assert page.count('class="tg-static"') == 2 and page.count('type="range"') == 2
+    assert page.count('class="tg-still"') == 1  # one still: at t = 0 both drives look alike
+    assert page.count('class="tg-frame"') == 2
     assert page.index("Polyline") < page.index("Smooth trajectory")
     assert "drive = 1" in page and 'alt="Left: four waypoints' in page
     assert fig.controls["mode"].value == "polyline"  # left as it was

@@ -8,6 +8,7 @@ the smooth one keeps rolling.
 from __future__ import annotations
 
 import html
+import re
 
 import ipywidgets as W
 import numpy as np
@@ -174,13 +175,18 @@ class WhyTrajectories(InteractiveFigure):
         return self._widget
 
     def static_html(self) -> str:
-        """Both drives as precomputed animations, polyline first (there is no kernel to toggle)."""
+        """Both drives as precomputed animations, polyline first (there is no kernel to toggle).
+
+        Only the first keeps its still image: at t = 0 the two drives look alike.
+        """
         mode = self.controls["mode"]
         chosen, parts = mode.value, []
-        for m in MODES:
+        for i, m in enumerate(MODES):
             mode.value = m
-            parts.append(f"<p><strong>{html.escape(_LABEL[m].capitalize())}</strong></p>")
-            parts.append(static_figure_html(self))
+            part = static_figure_html(self)
+            if i:
+                part = re.sub(r'<img class="tg-still"[^>]*>', "", part, count=1)
+            parts.append(f"<p><strong>{html.escape(_LABEL[m].capitalize())}</strong></p>{part}")
         mode.value = chosen
         return "".join(parts)
 
