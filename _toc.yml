@@ -12,6 +12,9 @@ parts:
       - file: chapters/05_pipeline
       - file: chapters/06_time_scaling
       - file: chapters/07_optimization
+      - file: chapters/08_interactive_planner
+      - file: chapters/09_open_closed_loop
+      - file: chapters/10_summary
   - caption: Exercises
     chapters:
       - file: exercises/ex1_cubic

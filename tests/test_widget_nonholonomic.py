@@ -59,7 +59,8 @@ def test_turn_rate_is_the_flatness_formula_and_the_heading_rate():
 
 def test_turn_rate_scales_with_one_over_T_and_the_path_does_not_move():
     a, b = nonholonomic_frame(T=10.0), nonholonomic_frame(T=20.0)
-    np.testing.assert_allclose(a["x"], b["x"]) and np.testing.assert_allclose(a["y"], b["y"])
+    np.testing.assert_allclose(a["x"], b["x"])
+    np.testing.assert_allclose(a["y"], b["y"])
     assert b["peak_omega"] == pytest.approx(a["peak_omega"] / 2, rel=1e-9)
 
 

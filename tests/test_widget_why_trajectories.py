@@ -27,9 +27,8 @@ def test_polyline_stops_at_every_interior_corner_and_turns_in_place():
         t = np.linspace(a, b, 21)
         s = polyline_state(t)
         np.testing.assert_allclose(s["V"], 0, atol=1e-12)  # standing still...
-        np.testing.assert_allclose(s["x"], W4[k + 1, 0]) and np.testing.assert_allclose(
-            s["y"], W4[k + 1, 1]
-        )
+        np.testing.assert_allclose(s["x"], W4[k + 1, 0])
+        np.testing.assert_allclose(s["y"], W4[k + 1, 1])
         turn = s["theta"][-1] - s["theta"][0]  # ...while the heading swings by the corner angle
         d = np.diff(W4, axis=0)
         want = np.angle(np.exp(1j * (np.arctan2(*d[k + 1, ::-1]) - np.arctan2(*d[k, ::-1]))))
