@@ -26,7 +26,7 @@ vendor: $(VENDOR)
 # code changes, the chapters are executed again.
 FIGURE_CODE := $(shell find trajgen -name '*.py')
 _build/.figure-code-stamp: $(FIGURE_CODE)
-	rm -rf _build/.jupyter_cache _build/instructor/_build/.jupyter_cache
+	rm -rf _build/.jupyter_cache
 	@mkdir -p _build && touch $@
 
 # One build at a time in this tree (flock); the stamp tells tests/test_book_browser.py the site
@@ -45,9 +45,10 @@ book: $(STAMP) $(VENDOR) _build/.figure-code-stamp
 book-instructor: $(STAMP) $(VENDOR) _build/.figure-code-stamp
 	@mkdir -p _build
 	$(BIN)/python scripts/instructor_toc.py _toc.yml _build/toc-instructor.yml
-	flock _build/.book-instructor.lock sh -c 'rm -rf _build/instructor/_build/html && \
+	flock _build/.book.lock sh -c 'rm -rf _build/instructor/_build/html && \
 		TRAJGEN_STATIC=1 $(BIN)/jupyter-book build . \
 		--toc _build/toc-instructor.yml --path-output _build/instructor $(JB_FLAGS)'
+	@touch _build/instructor/_build/html/.book-stamp
 	@echo "The instructor edition is built: open $(CURDIR)/_build/instructor/_build/html/index.html"
 
 lint: $(STAMP)

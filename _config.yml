@@ -17,6 +17,9 @@ exclude_patterns: [.venv, .pytest_cache, .ruff_cache, .hypothesis, .git, test-ar
 execute:
   # Figures render as static HTML in the book (TRAJGEN_STATIC=1, set by `make book`).
   execute_notebooks: cache
+  # One cache for the student and the instructor builds (relative to the repository root, where
+  # `make` runs): the instructor build executes only the solutions.
+  cache: _build/.jupyter_cache
   # Exercises are for students to run: their stubs raise NotImplementedError on purpose, so the
   # book shows them unexecuted. Solutions (instructor build only) are executed like chapters.
   exclude_patterns: ["exercises/*"]

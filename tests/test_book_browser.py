@@ -17,6 +17,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 from site_browser import (
     CHROMIUM,
     Problem,
@@ -31,7 +32,7 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE = ROOT / "_build" / "html"
-STAMP = SITE / ".book-stamp"
+INSTRUCTOR_SITE = ROOT / "_build" / "instructor" / "_build" / "html"
 ARTIFACTS = ROOT / "test-artifacts" / "browser"
 #: What the student site is built from (a change to any of these makes the build stale).
 SOURCES = [
@@ -51,21 +52,55 @@ MB = 1024 * 1024
 SITE_LIMIT, PAGE_LIMIT = 60 * MB, 10 * MB
 
 
-def _stale() -> bool:
-    if not STAMP.is_file():
+def _stale(site: Path, sources: list[str]) -> bool:
+    stamp = site / ".book-stamp"  # written by the Makefile after a warning-free build
+    if not stamp.is_file():
         return True
-    built = STAMP.stat().st_mtime
-    return any(p.stat().st_mtime > built for pat in SOURCES for p in ROOT.glob(pat) if p.is_file())
+    built = stamp.stat().st_mtime
+    return any(p.stat().st_mtime > built for pat in sources for p in ROOT.glob(pat) if p.is_file())
+
+
+def _make(target: str, site: Path, sources: list[str]) -> dict:
+    """Run ``make target`` unless ``site`` is current; ``{"ok": bool, "log": str}``."""
+    if not _stale(site, sources):
+        return {"ok": True, "log": "up to date"}
+    run = subprocess.run(["make", target], cwd=ROOT, capture_output=True, text=True)
+    log = re.sub(r"\x1b\[[0-9;]*m", "", run.stdout + run.stderr)
+    return {"ok": run.returncode == 0, "log": log}
+
+
+def _warnings(build: dict) -> str:
+    found = [line for line in build["log"].splitlines() if "WARNING:" in line or "ERROR:" in line]
+    return "\n".join(found) or build["log"][-4000:]
+
+
+def _toc_files() -> list[str]:
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if "file" in node:
+                found.append(str(node["file"]))
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for item in node:
+                walk(item)
+
+    walk(yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf8")))
+    return found
 
 
 @pytest.fixture(scope="session")
 def build() -> dict:
-    """Build the book if needed; returns ``{"ok": bool, "log": str}`` of the build run here."""
-    if not _stale():
-        return {"ok": True, "log": "up to date"}
-    run = subprocess.run(["make", "book"], cwd=ROOT, capture_output=True, text=True)
-    log = re.sub(r"\x1b\[[0-9;]*m", "", run.stdout + run.stderr)
-    return {"ok": run.returncode == 0, "log": log}
+    """Build the student book if needed (``make book``)."""
+    return _make("book", SITE, SOURCES)
+
+
+@pytest.fixture(scope="session")
+def instructor_build(build) -> dict:
+    """Build the instructor edition if needed (after the student book: they share one cache)."""
+    return _make("book-instructor", INSTRUCTOR_SITE, [*SOURCES, "solutions/*.ipynb"])
 
 
 @pytest.fixture(scope="session")
@@ -96,9 +131,9 @@ def _url(base: str, root: Path, page: Path) -> str:
     return base + page.relative_to(root).as_posix()
 
 
-def _save_failure(report, root: Path, page: Path) -> None:
+def _save_failure(report, root: Path, page: Path, prefix: str = "") -> None:
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    stem = page.relative_to(root).as_posix().replace("/", "__").removesuffix(".html")
+    stem = prefix + page.relative_to(root).as_posix().replace("/", "__").removesuffix(".html")
     if report.page is not None:
         try:
             report.page.screenshot(path=str(ARTIFACTS / f"{stem}.png"), full_page=True)
@@ -122,10 +157,16 @@ def _figure_pages(root: Path) -> list[Path]:
 
 # -- the site as built
 def test_book_builds_without_warnings(build):
-    warnings = [
-        line for line in build["log"].splitlines() if "WARNING:" in line or "ERROR:" in line
-    ]
-    assert build["ok"], "`make book` failed:\n" + ("\n".join(warnings) or build["log"][-4000:])
+    assert build["ok"], "`make book` failed:\n" + _warnings(build)
+
+
+def test_student_site_has_the_exercises_but_no_solutions(site):
+    exercises = [f for f in _toc_files() if f.startswith("exercises/")]
+    missing = [f for f in exercises if not (site / f"{f}.html").is_file()]
+    assert not missing, f"exercises in _toc.yml without a page: {missing}"
+    assert not (site / "solutions").exists() and not (site / "_sources" / "solutions").exists()
+    leaked = [p.name for p in pages_of(site) if "### BEGIN SOLUTION" in p.read_text("utf8")]
+    assert not leaked, f"solution code on student pages: {leaked}"
 
 
 def test_site_and_pages_fit_the_size_limits(site):
@@ -226,3 +267,32 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, tmp_path)
     assert any("no-such-page.html" in p.detail for p in new)
     assert any("cdn.example.org" in p.detail for p in new)
     assert any("deliberately broken page" in p.detail for p in new)
+
+
+# -- the instructor edition
+def test_instructor_edition_builds_without_warnings(instructor_build):
+    assert instructor_build["ok"], "`make book-instructor` failed:\n" + _warnings(instructor_build)
+
+
+def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_build, browser):
+    site = INSTRUCTOR_SITE
+    if not (site / "index.html").is_file():
+        pytest.fail("`make book-instructor` wrote no site:\n" + instructor_build["log"][-4000:])
+    solutions = sorted((ROOT / "solutions").glob("*.ipynb"))
+    assert solutions, "no solutions/*.ipynb"
+    pages = [site / "solutions" / f"{s.stem}.html" for s in solutions]
+    missing = [p.name for p in pages if not p.is_file()]
+    assert not missing, f"solutions without a page in the instructor edition: {missing}"
+    chapters = [f for f in _toc_files() if f.startswith(("chapters/", "exercises/"))]
+    assert all((site / f"{f}.html").is_file() for f in chapters)  # the student book is all there
+    context, blocker = browser
+    failures = {}
+    with serve(site) as base:
+        for page in [site / "intro.html", *pages]:
+            report = check_page(context, blocker, site, base, _url(base, site, page))
+            if report.problems:
+                _save_failure(report, site, page, prefix="instructor__")
+                failures[page.name] = [str(p) for p in report.problems]
+            if report.page is not None:
+                report.page.close()
+    assert not failures, "\n".join(f"{n}:\n  " + "\n  ".join(p) for n, p in failures.items())
