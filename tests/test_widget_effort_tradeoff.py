@@ -120,15 +120,18 @@ def test_bad_parameters_give_a_message_in_the_model(params):
 
 def test_extreme_values_never_raise_and_the_slider_ends_are_sane():
     fig = effort_tradeoff()
-    for name in ("w", "T"):
-        c = fig.controls[name]
-        for v in (10**c.min, 10**c.max) if name == "w" else (c.min, c.max):
-            fig.set(**{name: v})
-            assert not fig.message.get_visible()
-            assert np.all(np.isfinite(fig.line_u.get_ydata()))
-    fig.frame = None
-    fig.update(effort_tradeoff_frame(T=0.0))
+    w = fig.controls["w"]
+    for v in (10**w.min, 10**w.max):
+        fig.set(w=v)
+        assert not fig.message.get_visible()
+        assert np.all(np.isfinite(fig.line_u.get_ydata()))
+    fig.set(T=fig.controls["T"].max)
+    assert not fig.message.get_visible()
+    fig.set(T=fig.controls["T"].min)  # T = 0
     assert fig.message.get_visible() and "too short" in fig.message.get_text()
+    assert "too short" in fig.readout.value and len(fig.line_x.get_xdata()) == 0
+    fig.set(T=2.0)
+    assert not fig.message.get_visible()
 
 
 def test_static_form_scrubs_the_weight(monkeypatch):

@@ -168,6 +168,17 @@ def test_a_reversing_plan_reports_the_stop_in_the_middle():
     assert "drops to zero at t =" in fig.message.get_text()
 
 
+@pytest.mark.parametrize("T", [0.0, 0.1])
+def test_tiny_duration_shows_a_message_instead_of_raising(T):
+    fig = interactive_planner()
+    fig.set(T=T)
+    assert fig.message.get_visible() and "too short" in fig.message.get_text()
+    assert "too short" in fig.readout.value
+    assert len(fig.path.get_segments()) == 0 and not fig.robot.get_visible()
+    fig.set(T=15.0)
+    assert not fig.message.get_visible() and fig.robot.get_visible()
+
+
 def test_via_on_the_start_is_a_message():
     fig = interactive_planner(via=True)
     fig.set(via_x=0.0, via_y=0.0)

@@ -28,7 +28,7 @@ class EffortTradeoff(InteractiveFigure):
     def make_controls(self):
         return {
             "w": log_slider("effort weight w [s⁴]", 0.1, *W_EXP),
-            "T": slider("T [s]", 2.0, 0.5, 5.0, 0.1, ".1f"),
+            "T": slider("T [s]", 2.0, 0.0, 5.0, 0.1, ".1f"),
         }
 
     def static_values(self):

@@ -52,7 +52,7 @@ class InteractivePlanner(InteractiveFigure):
         c["start_V"] = slider("start V [m/s]", 0.5, 0.0, 2.0, 0.05)
         c.update(pose_controls("goal", "goal", 5.0, 5.0, -90.0))
         c["goal_V"] = slider("goal V [m/s]", 0.5, 0.0, 2.0, 0.05)
-        c["T"] = slider("T [s]", 15.0, 0.5, 60.0, 0.5, ".1f")
+        c["T"] = slider("T [s]", 15.0, 0.0, 60.0, 0.5, ".1f")
         c["v_max"] = slider("V_max [m/s]", 0.5, 0.1, 3.0, 0.05)
         c["omega_max"] = slider("ω_max [rad/s]", 1.0, 0.1, 5.0, 0.05)
         c["via"] = W.Checkbox(value=False, description="via point", indent=False)
