@@ -82,7 +82,10 @@ def serve(root: Path) -> Iterator[str]:
 
 # -- the browser
 class Blocker:
-    """Route handler: requests for 127.0.0.1 go through, everything else is aborted and noted."""
+    """Route handler: requests for 127.0.0.1 (or files on disk) go through; all else is aborted.
+
+    The aborted URLs are noted in :attr:`external`, the others in :attr:`local`.
+    """
 
     def __init__(self):
         self.external: list[str] = []
@@ -90,7 +93,7 @@ class Blocker:
 
     def __call__(self, route):
         url = route.request.url
-        if urlsplit(url).hostname == LOOPBACK:
+        if urlsplit(url).hostname == LOOPBACK or url.startswith("file:"):
             self.local.append(url)
             route.continue_()
         else:
@@ -185,8 +188,9 @@ def _ids_in(path: Path) -> frozenset[str]:
     return frozenset(parser.ids)
 
 
-def _local_file(root: Path, path: str) -> Path:
-    rel = unquote(path).lstrip("/")
+def _local_file(root: Path, base: str, url: str) -> Path:
+    """The file under ``root`` that ``url`` (below ``base``, http or file) names."""
+    rel = unquote(urlsplit(url).path).removeprefix(unquote(urlsplit(base).path))
     target = root / rel
     return target / "index.html" if rel == "" or rel.endswith("/") or target.is_dir() else target
 
@@ -201,9 +205,9 @@ def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[P
     here = urlsplit(page_url)
     for href in dict.fromkeys(hrefs):
         parts = urlsplit(href)
-        if parts.scheme not in ("http", "https") or parts.netloc != urlsplit(base).netloc:
+        if not href.startswith(base):
             continue  # links to outside are fine as links; nothing is loaded from them
-        target = _local_file(root, parts.path)
+        target = _local_file(root, base, href)
         if not target.is_file():
             problems.append(Problem("broken-link", f"{href} (no file {target.relative_to(root)})"))
             continue
@@ -227,7 +231,7 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
     its target only; the target is a page of its own.
     """
     report = PageReport(url)
-    source = _local_file(root, urlsplit(url).path)
+    source = _local_file(root, base, url)
     redirect = _REFRESH.search(source.read_text(encoding="utf8", errors="replace"))
     if redirect:
         href = urljoin(url, redirect.group(1).strip())
@@ -244,7 +248,7 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
             problems.append(Problem("console-error", msg.text))
 
     def on_failed(request):
-        if urlsplit(request.url).hostname == LOOPBACK:
+        if request.url.startswith(base):
             problems.append(Problem("request-failed", f"{request.url} ({request.failure})"))
 
     def on_response(response):
@@ -284,7 +288,7 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
         problems.append(Problem("broken-xref", text))
     problems.extend(check_links(root, base, page.url, seen["hrefs"], seen["ids"]))
     for loaded in dict.fromkeys(blocker.local[local_before:]):
-        f = _local_file(root, urlsplit(loaded).path)
+        f = _local_file(root, base, loaded)
         report.local_bytes += f.stat().st_size if f.is_file() else 0
     report.page = page
     return report

@@ -28,7 +28,8 @@ from site_browser import (
     serve,
 )
 
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
+# Building from scratch executes every chapter: minutes, not the seconds a global timeout expects.
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(1800)]
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE = ROOT / "_build" / "html"
@@ -217,6 +218,21 @@ def test_static_figures_scrub_and_play(site, served, browser):
         report.page.close()
     assert total >= 1
     assert not failures, "\n".join(map(str, failures))
+
+
+def test_a_chapter_opened_from_disk_works_too(site, browser):
+    """A reader with the site on a USB stick opens it as file://, with no server at all."""
+    context, blocker = browser
+    base = site.as_uri() + "/"
+    page = _figure_pages(site)[0]
+    report = check_page(context, blocker, site, base, _url(base, site, page))
+    n, figure_problems = check_figures(report.page)
+    report.problems.extend(figure_problems)
+    if report.problems:
+        _save_failure(report, site, page, prefix="file__")
+    report.page.close()
+    assert n >= 1
+    assert not report.problems, "\n".join(map(str, report.problems))
 
 
 # -- the checker itself
