@@ -3,7 +3,10 @@
 The site is built here with ``make book`` when ``_build/html`` is missing or older than any of
 its sources (the Makefile's stamp ``_build/html/.book-stamp`` marks a complete, warning-free
 build), so ``make test`` and a bare ``pytest tests/test_book_browser.py`` both check a current
-site. Building executes the chapters: a few minutes from scratch, seconds when cached.
+site. Building executes the chapters: a few minutes from scratch, seconds when cached. The
+tests check a copy of the site, taken under the build lock, so that a rebuild by someone else
+in this tree cannot pull pages away mid-test. The instructor edition (``make
+book-instructor``) is built and checked the same way.
 
 Failures leave a full-page screenshot and the console log of each failing page under
 ``test-artifacts/browser/``.
@@ -11,6 +14,7 @@ Failures leave a full-page screenshot and the console log of each failing page u
 
 from __future__ import annotations
 
+import fcntl
 import re
 import shutil
 import subprocess
@@ -105,10 +109,32 @@ def instructor_build(build) -> dict:
 
 
 @pytest.fixture(scope="session")
-def site(build) -> Path:
-    if not (SITE / "index.html").is_file():
-        pytest.fail("`make book` wrote no site:\n" + build["log"][-4000:])
-    return SITE
+def site(build, tmp_path_factory) -> Path:
+    return _snapshot(SITE, build, tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def instructor_site(instructor_build, tmp_path_factory) -> Path:
+    return _snapshot(INSTRUCTOR_SITE, instructor_build, tmp_path_factory)
+
+
+def _snapshot(built: Path, build: dict, tmp_path_factory) -> Path:
+    """A copy of the site ``built``, taken while no build runs (the Makefile's flock).
+
+    Others may rebuild the book in this tree while the tests run; the copy stays put.
+    """
+    lock = ROOT / "_build" / ".book.lock"
+    lock.parent.mkdir(exist_ok=True)
+    with open(lock, "a") as fd:
+        fcntl.flock(fd, fcntl.LOCK_SH)
+        try:
+            if not (built / "index.html").is_file():
+                pytest.fail("the build wrote no site:\n" + build["log"][-4000:])
+            copy = tmp_path_factory.mktemp("site") / "html"
+            shutil.copytree(built, copy)
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+    return copy
 
 
 @pytest.fixture(scope="session")
@@ -290,10 +316,8 @@ def test_instructor_edition_builds_without_warnings(instructor_build):
     assert instructor_build["ok"], "`make book-instructor` failed:\n" + _warnings(instructor_build)
 
 
-def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_build, browser):
-    site = INSTRUCTOR_SITE
-    if not (site / "index.html").is_file():
-        pytest.fail("`make book-instructor` wrote no site:\n" + instructor_build["log"][-4000:])
+def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_site, browser):
+    site = instructor_site
     solutions = sorted((ROOT / "solutions").glob("*.ipynb"))
     assert solutions, "no solutions/*.ipynb"
     pages = [site / "solutions" / f"{s.stem}.html" for s in solutions]
