@@ -10,6 +10,7 @@ figures and work their controls the way a person does.
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import re
@@ -73,12 +74,19 @@ KERNEL_IDLE_S = 90
 RUN_ALL_S = 180
 FIGURE_CHANGE_S = 20
 SETTLE_QUIET_S = 0.4
+FAILING_FIGURE_WAIT_S = 3
 
 
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def _exit_with_parent() -> None:
+    """In the child before exec: get SIGTERM if the test process dies without cleaning up."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG; the server then shuts its kernels down
 
 
 def _children(pid: int) -> list[int]:
@@ -133,6 +141,7 @@ class LabServer:
             folder = self.home / name.lower()
             folder.mkdir(parents=True, exist_ok=True)
             env[name] = str(folder)
+        env.update(_private_home(self.home / "home"))  # whatever else looks in ~ finds this
         env.pop("TRAJGEN_STATIC", None)  # the live figures, not the static-site form
         env["PYTHONUNBUFFERED"] = "1"
         return env
@@ -172,6 +181,7 @@ class LabServer:
             stdout=log,
             stderr=subprocess.STDOUT,
             start_new_session=True,  # its own process group, so stop() can end all of it
+            preexec_fn=_exit_with_parent,
         )
         log.close()
         deadline = time.monotonic() + SERVER_START_S
@@ -216,6 +226,15 @@ class LabServer:
                 pass
 
 
+def _private_home(home: Path) -> dict[str, str]:
+    """Environment that points HOME and the XDG folders into ``home``."""
+    env = {"HOME": str(home)}
+    for name, sub in (("XDG_CONFIG_HOME", ".config"), ("XDG_CACHE_HOME", ".cache")):
+        (home / sub).mkdir(parents=True, exist_ok=True)
+        env[name] = str(home / sub)
+    return env
+
+
 def _local(url: str) -> bool:
     return re.match(r"^(https?|wss?)://127\.0\.0\.1(:\d+)?(/|$)", url) is not None
 
@@ -244,6 +263,8 @@ class LabBrowser:
                 headless=True,
                 viewport={"width": 1400, "height": 1000},
                 service_workers="block",
+                # Chromium keeps crash reports and caches under ~ whatever the profile is.
+                env={**os.environ, **_private_home(self.profile_dir.parent / "browser-home")},
             )
             self.context.route("**/*", self._route)
             # Local websockets (the kernel's) are not routed at all; any other is closed.
@@ -335,6 +356,9 @@ _CELLS_JS = f"""
       tags: m.getMetadata('tags') || [],
       source: m.sharedModel.getSource(),
       execution_count: m.type === 'code' ? m.executionCount : null,
+      // Queued or running: the model says so, and the prompt shows [*].
+      running: m.type === 'code' && (m.executionState === 'running'
+          || /\\*/.test((cell.node.querySelector('.jp-InputPrompt') || {{}}).innerText || '')),
       outputs: outputs.map(o => ({{
         output_type: o.output_type,
         name: o.name || null,
@@ -564,11 +588,24 @@ class NotebookPage:
         raise AssertionError(f"{self.path}: kernel not idle after {timeout} s: {state}")
 
     def run_all(self) -> bool:
-        """Run every cell (Run > Run All Cells) and wait until the kernel is idle again."""
+        """Run every cell (Run > Run All Cells); wait until no cell is queued or running.
+
+        The command's promise settles early when a cell raises (the rest are still queued in
+        the kernel), and the kernel reads idle for a moment between two cells, so the cells'
+        own state decides, twice in a row with the kernel idle.
+        """
         ok = self.page.evaluate(
             "async () => await window.jupyterapp.commands.execute('notebook:run-all-cells')"
         )
-        self.wait_kernel_idle(RUN_ALL_S)
+        deadline = time.monotonic() + RUN_ALL_S
+        quiet = 0
+        while quiet < 2:
+            if time.monotonic() > deadline:
+                running = [c["index"] + 1 for c in self.cells() if c["running"]]
+                raise AssertionError(f"{self.path}: cells {running} still running")
+            self.wait_kernel_idle(RUN_ALL_S)
+            quiet = quiet + 1 if not any(c["running"] for c in self.cells()) else 0
+            time.sleep(0.2)
         return bool(ok)
 
     def cells(self) -> list[dict]:
@@ -622,9 +659,11 @@ class NotebookPage:
                 break
         return last
 
-    def wait_change(self, fig, before: dict, want_readout: bool) -> dict:
+    def wait_change(
+        self, fig, before: dict, want_readout: bool, timeout: float = FIGURE_CHANGE_S
+    ) -> dict:
         """Poll until the picture (and the readout, if wanted) differ from ``before``."""
-        deadline = time.monotonic() + FIGURE_CHANGE_S
+        deadline = time.monotonic() + timeout
         now = before
         while time.monotonic() < deadline:
             now = self.state(fig)
@@ -638,8 +677,13 @@ class NotebookPage:
     def controls(self, fig) -> dict:
         return fig.evaluate(_CONTROLS_JS)
 
-    def operate(self, fig, control: dict, readout: bool) -> Operation:
-        """Work one control like a person, then record what changed in the figure."""
+    def operate(
+        self, fig, control: dict, readout: bool, patience: float = FIGURE_CHANGE_S
+    ) -> Operation:
+        """Work one control like a person, then record what changed in the figure.
+
+        ``patience`` bounds the wait for the figure's answer [s].
+        """
         ctl = fig.locator(f'[data-e2e-control="{control["index"]}"]')
         kind = control["kind"]
         op = Operation(
@@ -659,7 +703,7 @@ class NotebookPage:
             )
             handle.focus()
             for _ in range(3):
-                handle.press(key)
+                self.page.keyboard.press(key)
             op.action = f"3 x {key} on the focused handle"
         elif kind == "play":
             ctl.locator("button").first.click()  # the play/pause button
@@ -687,7 +731,7 @@ class NotebookPage:
                     radios.nth(i).click()
                     op.action = f"click option {i + 1}"
                     break
-        now = self.wait_change(fig, before, want_readout=readout)
+        now = self.wait_change(fig, before, want_readout=readout, timeout=patience)
         if kind == "play" and ctl.locator("button i.fa-pause").count():
             ctl.locator("button").first.click()  # pause, so the next control starts still
             op.action += ", then Pause"
@@ -713,8 +757,9 @@ class NotebookPage:
             reports.append(report)
             if not found["controls"]:
                 failures.append(f"{name}: no control found to operate ({found})")
+            patience = FIGURE_CHANGE_S
             for control in found["controls"]:
-                op = self.operate(fig, control, readout=report.has_readout)
+                op = self.operate(fig, control, readout=report.has_readout, patience=patience)
                 report.operations.append(op)
                 if op.skipped:
                     continue
@@ -722,6 +767,11 @@ class NotebookPage:
                     failures.append(f"{name}: {op} -- the picture did not change")
                 elif report.has_readout and not op.readout_changed:
                     failures.append(f"{name}: {op} -- the readout did not change")
+                else:
+                    continue
+                # Already failing: the remaining controls are still tried, but a figure that
+                # has shown it does not answer is not waited for as long.
+                patience = FAILING_FIGURE_WAIT_S
             if not any(not op.skipped for op in report.operations) and found["controls"]:
                 failures.append(f"{name}: every control was disabled")
         return reports, failures

@@ -18,10 +18,12 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import signal
 import tempfile
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -47,6 +49,25 @@ CHECK_CALL = re.compile(r"""\bcheck\(\s*["']([^"']+)["']""")
 RENDER_WAIT_S = 30
 
 
+@cache
+def interactive_figures() -> frozenset[str]:
+    """Names of the functions in :mod:`trajgen.widgets` that build an interactive figure."""
+    import trajgen.widgets as widgets
+    from trajgen.widgets.base import InteractiveFigure
+
+    classes, todo = set(), [InteractiveFigure]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            classes.add(sub.__name__)
+            todo.append(sub)
+    names = set()
+    for name in widgets.__all__:
+        ret = getattr(getattr(widgets, name), "__annotations__", {}).get("return")
+        if (ret if isinstance(ret, str) else getattr(ret, "__name__", "")) in classes:
+            names.add(name)
+    return frozenset(names)
+
+
 def _rel(path: Path) -> str:
     return path.relative_to(ROOT).as_posix()
 
@@ -70,10 +91,18 @@ def _artifacts_dir(config) -> Path:
     return base / "test-artifacts" / "lab"
 
 
+def _interrupt(signum, _frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 @pytest.fixture(scope="session")
 def lab(request) -> Lab:
     if not CHROMIUM.exists():
         pytest.fail(f"{CHROMIUM} is missing: run `bash scripts/ensure-chromium`")
+    # A terminated run (a CI time-out sends SIGTERM) still tears the fixtures down.
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _interrupt)
+        request.addfinalizer(lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL))
     home = Path(tempfile.mkdtemp(prefix="trajgen-lab-"))
     request.addfinalizer(lambda: shutil.rmtree(home, ignore_errors=True))
     artifacts = _artifacts_dir(request.config)
@@ -114,6 +143,7 @@ def opened(lab: Lab, path: Path):
         if failed:
             lab.artifacts.mkdir(parents=True, exist_ok=True)
             (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
+            print(f"evidence: {lab.artifacts / name}.{{png,console.txt,cells.json,server.log}}")
             if nb is not None:
                 nb.save_evidence(lab.artifacts, name)
             else:
@@ -186,9 +216,20 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
         cells = _wait_widgets_rendered(nb)
 
         figures = nb.figures()
-        uses_widgets = any(c["type"] == "code" and "trajgen.widgets" in c["source"] for c in cells)
-        if uses_widgets:
-            assert figures, f"{_rel(path)} imports trajgen.widgets but shows no figure"
+        # Each cell that builds an interactive figure shows one in the page, and every widget
+        # the notebook displays is such a figure (a picture with controls).
+        missing = []
+        factories = interactive_figures()
+        for c in cells:
+            if c["type"] != "code":
+                continue
+            shown = sum(f["cell"] == c["index"] for f in figures)
+            called = sorted(n for n in factories if re.search(rf"\b{n}\(", c["source"]))
+            if called and not shown:
+                missing.append(f"cell {c['index'] + 1} calls {called} but shows no figure")
+            if c["widget_views"] > shown:
+                missing.append(f"cell {c['index'] + 1} shows a widget without a picture")
+        assert not missing, f"{_rel(path)}:\n" + "\n".join(missing)
 
         reports, failures = nb.work_figures(figures, cells)
 
@@ -248,6 +289,19 @@ def test_exercise_untouched_shows_not_done_feedback(lab, path):
         lab.summary.append(summary)
         print(summary)
         assert not problems, f"{_rel(path)}:\n" + "\n".join(problems)
+
+
+def test_every_interactive_figure_is_shown_by_a_chapter():
+    """So that working the chapters' figures in the browser covers every figure there is."""
+    assert interactive_figures(), "no interactive figure found in trajgen.widgets"
+    sources = "\n".join(
+        "".join(c["source"])
+        for path in CHAPTERS
+        for c in json.loads(path.read_text(encoding="utf-8"))["cells"]
+        if c["cell_type"] == "code"
+    )
+    unshown = sorted(n for n in interactive_figures() if not re.search(rf"\b{n}\(", sources))
+    assert not unshown, f"interactive figures no chapter shows: {unshown}"
 
 
 def test_served_notebooks_are_copies_and_the_committed_ones_stay_clean(lab):
