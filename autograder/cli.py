@@ -1,9 +1,13 @@
-"""Command line: ``python -m autograder generate`` and ``python -m autograder grade NOTEBOOK``.
+"""Command line: ``python -m autograder generate``, ``python -m autograder grade NOTEBOOK``,
+``python -m autograder grade-all DIR --csv grades.csv [--jobs N]`` and
+``python -m autograder gradescope --out build/gradescope.zip``.
 
 Exit status of ``grade``: 0 whenever grading completed, whatever the score (a broken, empty or
 wrong notebook is a graded result); 2 when the grader could not grade (unreadable path, no way to
-tell the exercise, no kernel), with the reason on stderr. ``generate --check`` exits 1 when the
-committed files differ from what the generator writes.
+tell the exercise, no kernel), with the reason on stderr. ``grade-all`` exits 0 when every
+submission got a row (whatever happened to it), 2 when DIR is not a folder, 130 when
+interrupted (finished results are kept; run it again to go on). ``generate --check`` exits 1 when
+the committed files differ from what the generator writes.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import sys
 from pathlib import Path
 
 from .generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
-from .grade import CannotGrade, Limits, grade_file
+from .grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
 from .report import gradescope, not_graded, terminal
 
 
@@ -44,27 +48,73 @@ def _parser() -> argparse.ArgumentParser:
         metavar="exN",
         help="grade as this exercise (default: from the notebook's metadata)",
     )
-    r.add_argument(
-        "--timeout",
-        type=float,
-        default=Limits.cell,
-        metavar="S",
-        help=f"time limit per notebook cell [s] (default {Limits.cell:g})",
-    )
-    r.add_argument(
-        "--case-timeout",
-        type=float,
-        default=Limits.case,
-        metavar="S",
-        help=f"time limit per call of a student function [s] (default {Limits.case:g})",
-    )
+    _limit_args(r)
     r.add_argument(
         "--seed",
         type=int,
         default=None,
         help="seed of the hidden cases (default: from the file's contents)",
     )
+    a = sub.add_parser(
+        "grade-all",
+        help="grade every notebook below DIR, in parallel; a CSV gradebook and a results.json "
+        "beside each notebook",
+    )
+    a.add_argument("dir", type=Path, metavar="DIR")
+    a.add_argument("--csv", type=Path, required=True, metavar="GRADES_CSV")
+    a.add_argument("--jobs", type=int, default=1, metavar="N", help="gradings at once (default 1)")
+    a.add_argument(
+        "--exercise", metavar="exN", help="grade all as this exercise (default: each's metadata)"
+    )
+    a.add_argument("--seed", type=int, default=None, help="seed of the hidden cases")
+    a.add_argument("--force", action="store_true", help="regrade even submissions already graded")
+    _limit_args(a)
+
+    z = sub.add_parser("gradescope", help="build the Gradescope autograder zip")
+    z.add_argument("--out", type=Path, default=Path("build/gradescope.zip"), metavar="ZIP")
+    z.add_argument(
+        "--exercise",
+        metavar="exN",
+        help="the exercise the assignment grades (default: each submission's metadata)",
+    )
+    _limit_args(z)
     return p
+
+
+def _limit_args(p: argparse.ArgumentParser) -> None:
+    """The sandbox's limits and the policy for imports of the reference."""
+    limits = [
+        ("--timeout", "cell", float, "S", "time limit per notebook cell [s]"),
+        ("--case-timeout", "case", float, "S", "time limit per call of a student function [s]"),
+        ("--notebook-timeout", "notebook", float, "S", "time limit for the whole notebook [s]"),
+        ("--memory", "memory", int, "MB", "memory limit of the student's kernel [MB]"),
+        ("--processes", "processes", int, "N", "processes and threads the kernel may have"),
+        ("--output-limit", "output", int, "MB", "output one cell may print [MB]"),
+        ("--disk", "disk", int, "MB", "what the kernel may write [MB]"),
+    ]
+    for flag, name, kind, metavar, text in limits:
+        default = getattr(Limits, name)
+        p.add_argument(
+            flag,
+            dest=f"limit_{name}",
+            type=kind,
+            default=default,
+            metavar=metavar,
+            help=f"{text} (default {default:g})",
+        )
+    p.add_argument(
+        "--forbidden-imports",
+        choices=FORBIDDEN_IMPORTS,
+        default="flag",
+        help="for an answer that imports trajgen or the grader's internals: flag it in the "
+        "report (default), or also score its question 0",
+    )
+
+
+def _limits(args) -> Limits:
+    return Limits(
+        **{k[len("limit_") :]: v for k, v in vars(args).items() if k.startswith("limit_")}
+    )
 
 
 def _generate(args) -> int:
@@ -88,9 +138,15 @@ def _generate(args) -> int:
 
 
 def _grade(args) -> int:
-    limits = Limits(cell=args.timeout, case=args.case_timeout)
+    limits = _limits(args)
     try:
-        result = grade_file(args.notebook, exercise=args.exercise, limits=limits, seed=args.seed)
+        result = grade_file(
+            args.notebook,
+            exercise=args.exercise,
+            limits=limits,
+            seed=args.seed,
+            forbidden_imports=args.forbidden_imports,
+        )
     except CannotGrade as exc:
         print(f"grade: could not grade {args.notebook}: {exc}", file=sys.stderr)
         if args.json:
@@ -103,6 +159,54 @@ def _grade(args) -> int:
     return 0
 
 
+def _grade_all(args) -> int:
+    from .batch import Options, grade_all
+
+    options = Options(
+        limits=_limits(args),
+        exercise=args.exercise,
+        forbidden_imports=args.forbidden_imports,
+        seed=args.seed,
+    )
+    try:
+        rows = grade_all(args.dir, args.csv, jobs=args.jobs, options=options, force=args.force)
+    except ValueError as exc:
+        print(f"grade-all: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"grade-all: interrupted; finished results are kept, {args.csv} lists them; run the "
+            "same command again to grade the rest",
+            file=sys.stderr,
+        )
+        return 130
+    counts: dict[str, int] = {}
+    for row in rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+    summary = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+    print(f"{len(rows)} submissions ({summary}); gradebook: {args.csv}")
+    return 0
+
+
+def _gradescope(args) -> int:
+    from .gradescope import build
+
+    out = build(
+        args.out,
+        exercise=args.exercise,
+        limits=_limits(args),
+        forbidden_imports=args.forbidden_imports,
+    )
+    print(f"written {out} (upload it as the assignment's autograder)")
+    return 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    return _generate(args) if args.command == "generate" else _grade(args)
+    commands = {
+        "generate": _generate,
+        "grade": _grade,
+        "grade-all": _grade_all,
+        "gradescope": _gradescope,
+    }
+    return commands[args.command](args)

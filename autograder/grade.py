@@ -1,10 +1,12 @@
 """Grade one submission: run it in its own kernel, then score its answers against the reference.
 
-The notebook's code cells run as they are, followed by one grader cell per question. Each grader
-cell calls the student's function on that question's cases (or reads the entered values) and
-prints the results as JSON behind a marker that changes with every grading. Back in this process
-the JSON is compared with the reference implementation; no object from the student's kernel is
-ever unpickled or imported here.
+The notebook's code cells run as they are, in a sandbox (:mod:`autograder.sandbox`), followed by
+one grader cell per question. Each grader cell calls the student's function on that question's
+cases (or reads the entered values) and prints the results as JSON behind a marker that changes
+with every grading (:mod:`autograder.channel`). Back in this process the JSON is checked for its
+shape and compared with the reference implementation; no object from the student's kernel is
+ever unpickled or imported here. Before anything runs, the cells are scanned for imports of the
+reference or of the grader (:mod:`autograder.scan`).
 
 Hidden cases are drawn from a generator seeded with a hash of the submitted file, so grading the
 same file twice gives the same cases and the same result.
@@ -13,9 +15,6 @@ same file twice gives the same cases and the same result.
 from __future__ import annotations
 
 import hashlib
-import json
-import secrets
-import tempfile
 import time
 from dataclasses import dataclass, field
 from difflib import get_close_matches
@@ -23,13 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernel_side, runner
+from . import channel, runner, scan
 from .checks import EXERCISES
 from .compare import Outcome, call_outcome, compare_item, compare_outputs, decode
 from .notebook import code_cells, identify, parse
+from .sandbox import Limits
 from .spec import GROUP_WEIGHTS, Exercise, FunctionQuestion, ValueQuestion
 
-KERNEL_SIDE_SOURCE = Path(kernel_side.__file__).read_text(encoding="utf-8")
+#: What to do with a question whose answer uses the reference or the grader's internals.
+FORBIDDEN_IMPORTS = ("flag", "zero")
 
 #: Gradescope visibility of each group of checks: hidden cases and the properties measured on
 #: them appear once grades are published; entered values are shown without the expected numbers.
@@ -43,15 +44,6 @@ VISIBILITY = {
 
 class CannotGrade(RuntimeError):
     """The grader itself could not grade (the message says why); nothing was scored."""
-
-
-@dataclass
-class Limits:
-    """Time limits [s]: per student cell, per call of a student function, and for the probe."""
-
-    cell: float = 30.0
-    case: float = 10.0
-    probe: float = 5.0
 
 
 @dataclass
@@ -84,16 +76,21 @@ class QuestionResult:
     groups: list[Group] = field(default_factory=list)
     #: One sentence when the whole question failed for one reason (not done, missing, ...).
     summary: str = ""
+    #: Why the question scores 0 whatever its checks say (the answer used the reference, or
+    #: the notebook tampered with its grading).
+    void: str = ""
 
     @property
     def score(self) -> float:
         total = sum(g.weight for g in self.groups)
-        if not total:
+        if not total or self.void:
             return 0.0
         return round(self.points * sum(g.weight * g.fraction for g in self.groups) / total, 4)
 
     @property
     def status(self) -> str:
+        if self.void:
+            return "scored 0"
         if self.score >= self.points - 1e-9:
             return "full marks"
         return "partial credit" if self.score > 0 else "no credit"
@@ -125,6 +122,12 @@ class GradeResult:
     unfinished: list[int] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    #: Limits the notebook hit: ``{"limit", "cell", "text"}`` (cell 0: the grading cells).
+    limits: list[dict] = field(default_factory=list)
+    #: Uses of the reference or of the grader's internals (``scan.Finding.to_json``), with the
+    #: questions each can serve, and grading output the notebook tampered with.
+    findings: list[dict] = field(default_factory=list)
+    integrity: list[str] = field(default_factory=list)
 
     @property
     def score(self) -> float:
@@ -149,32 +152,6 @@ def hidden_cases(exercise: Exercise, seed: int) -> dict[str, list]:
     return out
 
 
-def _grader_cell(spec: dict, marker: str) -> str:
-    """Source of the cell that answers one question inside the student's kernel."""
-    return (
-        "def __autograder_cell():\n"
-        "    import json\n"
-        "    ns = {'__name__': 'autograder_kernel_side'}\n"
-        f"    exec(compile({KERNEL_SIDE_SOURCE!r}, '<autograder>', 'exec'), ns)\n"
-        f"    payload = ns['answer_question'](globals(), json.loads({json.dumps(spec)!r}))\n"
-        f"    print({marker!r} + ns['dumps'](payload), flush=True)\n"
-        "\n"
-        "\n"
-        "__autograder_cell()\n"
-        "del __autograder_cell\n"
-    )
-
-
-def _payload(run: runner.CellRun, marker: str):
-    for line in run.stdout.splitlines():
-        if line.startswith(marker):
-            try:
-                return json.loads(line[len(marker) :])
-            except json.JSONDecodeError:
-                return None
-    return None
-
-
 def _empty(exercise: Exercise, why: str) -> list[QuestionResult]:
     return [
         QuestionResult(q.qid, q.title, q.points, q.names, summary=why) for q in exercise.questions
@@ -182,7 +159,12 @@ def _empty(exercise: Exercise, why: str) -> list[QuestionResult]:
 
 
 def grade_file(
-    path, *, exercise: str | None = None, limits: Limits | None = None, seed: int | None = None
+    path,
+    *,
+    exercise: str | None = None,
+    limits: Limits | None = None,
+    seed: int | None = None,
+    forbidden_imports: str = "flag",
 ) -> GradeResult:
     """Grade the notebook at ``path``.
 
@@ -197,6 +179,9 @@ def grade_file(
         Time limits.
     seed : int, optional
         Seed of the hidden cases; by default derived from the file's bytes.
+    forbidden_imports : {"flag", "zero"}
+        A question whose answer uses the reference implementation or the grader's internals
+        is flagged (``"flag"``), or also scored 0 (``"zero"``).
 
     Raises
     ------
@@ -204,6 +189,10 @@ def grade_file(
         When the file cannot be read, no exercise can be decided, or no kernel starts.
     """
     t0 = time.monotonic()
+    if forbidden_imports not in FORBIDDEN_IMPORTS:
+        raise ValueError(
+            f"`forbidden_imports` must be one of {FORBIDDEN_IMPORTS}; got {forbidden_imports!r}"
+        )
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -223,7 +212,9 @@ def grade_file(
         return result
     limits = limits or Limits()
     result.seed = submission_seed(data) if seed is None else seed
+    _scan(sub.nb, ex, result)
     _grade_notebook(sub.nb, ex, result, limits)
+    _apply_findings(result, forbidden_imports)
     result.seconds = time.monotonic() - t0
     return result
 
@@ -231,7 +222,7 @@ def grade_file(
 def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> None:
     hidden = hidden_cases(ex, result.seed)
     cells = code_cells(nb)
-    marker = f"@@autograder-{secrets.token_hex(8)}@@"
+    ch = channel.Channel.new()
     specs = []
     for q in ex.questions:
         spec = {"qid": q.qid, "kind": q.kind, "names": q.names, "timeout": limits.case}
@@ -239,29 +230,34 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> No
             spec["cases"] = [c.to_json() for c in (*q.public, *hidden[q.qid])]
             spec["isolate"] = q.isolate
         specs.append(spec)
-    sources = [src for _, src in cells] + [_grader_cell(s, marker) for s in specs]
+    sources = [src for _, src in cells] + [ch.grader_cell(s) for s in specs]
     n_student = len(cells)
     timeouts = [limits.cell] * n_student + [
         limits.case * max(1, len(s.get("cases", []))) + 10 for s in specs
     ]
-    with tempfile.TemporaryDirectory(prefix="autograder-") as cwd:
-        try:
-            execution = runner.execute(
-                sources,
-                timeouts,
-                cwd=cwd,
-                probe_timeout=limits.probe,
-                full_stdout=set(range(n_student, len(sources))),
-            )
-        except runner.KernelUnavailable as exc:
-            raise CannotGrade(str(exc)) from None
+    try:
+        execution = runner.execute(
+            sources,
+            timeouts,
+            limits=limits,
+            prelude=ch.prelude(),
+            marker=ch.marker,
+            marked=set(range(n_student, len(sources))),
+        )
+    except runner.KernelUnavailable as exc:
+        raise CannotGrade(str(exc)) from None
     for (number, src), run in zip(cells, execution.runs[:n_student]):
         _note_cell(result, number, src, run)
-    for q, run in zip(ex.questions, execution.runs[n_student:]):
-        payload = _payload(run, marker)
+        _note_limit(result, number, run, limits)
+    for q, spec, run in zip(ex.questions, specs, execution.runs[n_student:]):
+        _note_limit(result, 0, run, limits)
+        payload, tampered = ch.read(run.marked, spec)
+        if tampered:
+            result.integrity.append(f"question {q.qid}: {tampered}")
         if payload is None:
+            why = f"scored 0: {tampered}" if tampered else _lost(run, q)
             result.questions.append(
-                QuestionResult(q.qid, q.title, q.points, q.names, summary=_lost(run, q))
+                QuestionResult(q.qid, q.title, q.points, q.names, summary=why, void=tampered)
             )
         elif isinstance(q, FunctionQuestion):
             result.questions.append(_score_function(q, hidden[q.qid], payload))
@@ -271,6 +267,8 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> No
 
 def _lost(run: runner.CellRun, q) -> str:
     what = ", ".join(q.names)
+    if run.limit and run.limit != "cell_time":
+        return f"grading {what} hit {run.limit_text} and the kernel was stopped"
     if run.status == "died":
         return f"the kernel died while {what} was being graded (os._exit, a crash, or memory)"
     if run.status in ("timeout", "unresponsive"):
@@ -294,6 +292,10 @@ def _note_cell(result: GradeResult, number: int, src: str, run: runner.CellRun) 
         "died": "ended the kernel (os._exit, a crash, or memory)",
         "not_run": "was not run",
     }.get(run.status, run.status)
+    if run.limit and run.status in ("died", "unresponsive"):
+        error = f"hit {run.limit_text}; the kernel was stopped"
+    elif run.limit and run.status == "error":
+        error += f" (it hit {run.limit_text})"
     result.cells.append(CellProblem(number, first[:70], run.status, error, run.traceback, run.note))
 
 
@@ -420,3 +422,43 @@ def _score_values(q: ValueQuestion, payload) -> QuestionResult:
     if len(unanswered) == len(q.items):
         res.summary = f"not done yet: {', '.join(unanswered)} not answered"
     return res
+
+
+def _note_limit(result: GradeResult, number: int, run: runner.CellRun, limits: Limits) -> None:
+    """Record the limit a cell hit (``number`` 0: a grading cell), once per limit and cell."""
+    if not run.limit or (run.status == "not_run" and result.limits):
+        return
+    entry = {"limit": run.limit, "cell": number, "text": limits.describe(run.limit)}
+    if run.limit_detail:
+        entry["detail"] = run.limit_detail
+    if entry not in result.limits:
+        result.limits.append(entry)
+
+
+def _scan(nb, ex: Exercise, result: GradeResult) -> None:
+    """Record the cells' uses of the reference or of the grader (see :mod:`autograder.scan`)."""
+    cells = [
+        (i, c.source, c.get("metadata", {}))
+        for i, c in enumerate(nb.cells, start=1)
+        if c.cell_type == "code"
+    ]
+    found = scan.scan_cells(cells)
+    served = scan.attribute(found, cells, ex.questions)
+    for k, f in enumerate(found):
+        qids = served[k]
+        entry = {**f.to_json(), "text": f.describe()}
+        entry["questions"] = sorted(qids) if qids else None
+        result.findings.append(entry)
+
+
+def _apply_findings(result: GradeResult, policy: str) -> None:
+    """With ``policy`` "zero", the questions a finding can serve score 0 (all of them when it
+    cannot be tied to any)."""
+    if policy != "zero":
+        return
+    for f in result.findings:
+        qids = f["questions"] or [q.qid for q in result.questions]
+        for q in result.questions:
+            if q.qid in qids and not q.void:
+                what = scan.FORBIDDEN.get(f["module"].split(".")[0], f["module"])
+                q.void = f"its answer uses {what} (cell {f['cell']}, line {f['line']})"

@@ -26,73 +26,128 @@ MAX_ELEMENTS = 100_000
 MAX_TEXT = 2_000
 _MAX_DEPTH = 20
 
+# Bound once, when this code is executed: the grader executes it before any student cell runs,
+# so what the student's code later patches (``json.dumps``, ``numpy.asarray``, ``signal``...)
+# does not reach the calls below.
+_ndarray, _generic, _np_array = np.ndarray, np.generic, np.array
+_encode_str = json.encoder.encode_basestring_ascii
+_signal, _setitimer, _ITIMER_REAL, _SIGALRM = (
+    signal.signal,
+    signal.setitimer,
+    signal.ITIMER_REAL,
+    signal.SIGALRM,
+)
+_main_thread, _current_thread = threading.main_thread, threading.current_thread
+_float_repr, _int_repr = float.__repr__, int.__repr__
+
 
 class CaseTimeout(BaseException):
     """Raised inside a call that exceeded its time limit (BaseException: ``except Exception``
     in student code does not swallow it)."""
 
 
+def _text(value):
+    """``value`` as an exact ``str`` (a student's ``str`` subclass comes out plain)."""
+    if not issubclass(type(value), str):
+        value = str(value)
+    return str.__str__(value)
+
+
 def _clip(text, limit=MAX_TEXT):
+    text = _text(text)
     return (
         text if len(text) <= limit else text[:limit] + f"... [{len(text) - limit} more characters]"
     )
 
 
+def _type_name(t):
+    """``module.qualname`` of a type, read through ``type``'s own descriptors."""
+    try:
+        module = type.__dict__["__module__"].__get__(t)
+        name = type.__dict__["__qualname__"].__get__(t)
+        return _clip(f"{_text(module)}.{_text(name)}", 200)
+    except BaseException:  # noqa: B036 - a class may make even its name raise
+        return "object"
+
+
 def encode(value, depth=0):
-    """A JSON-compatible description of ``value``.
+    """A JSON-compatible description of ``value``, made only of exact ``dict``, ``list``,
+    ``str``, ``int``, ``float``, ``bool`` and ``None``.
 
     Numbers stay numbers (NaN and infinities included), lists and tuples become lists, numpy
     arrays become ``{"__ndarray__": nested list, "dtype", "shape"}``, anything else becomes
-    ``{"__object__": type name, "repr": short repr}``.
+    ``{"__object__": type name, "repr": short repr}``. Dispatch is on the exact type
+    (``type()``, which an object cannot fake), and subclasses of ``float``, ``int``, ``str``,
+    ``list``, ``tuple`` or ``ndarray`` are read through the base type's own methods: whatever
+    their ``__eq__``, ``__float__`` or ``__iter__`` say, what comes out is the plain value.
     """
+    t = type(value)
     if depth > _MAX_DEPTH:
         return {"__object__": "too deeply nested", "repr": ""}
-    if value is None or isinstance(value, bool | str):
-        return value if not isinstance(value, str) else _clip(value)
-    if isinstance(value, int | np.integer):
-        v = int(value)
-        return v if abs(v) < 2**53 else float(v)
-    if isinstance(value, float | np.floating):
-        return float(value)
-    if isinstance(value, complex | np.complexfloating):
-        return {"__complex__": [float(value.real), float(value.imag)]}
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, np.ndarray):
-        if value.size > MAX_ELEMENTS:
-            return {"__object__": "numpy.ndarray (too large)", "repr": f"shape {value.shape}"}
-        if value.dtype.kind not in "biuf":
-            kind = f"numpy.ndarray of dtype {value.dtype}"
-            return {"__object__": kind, "repr": _clip(repr(value), 300)}
-        data = value.tolist() if value.dtype.kind == "b" else value.astype(float).tolist()
-        return {"__ndarray__": data, "dtype": str(value.dtype), "shape": list(value.shape)}
-    if isinstance(value, list | tuple):
-        if len(value) > MAX_ELEMENTS:
+    if value is None or t is bool:
+        return value
+    if t is float:
+        return value
+    if t is int:
+        return value if abs(value) < 2**53 else float(value)
+    if t is str:
+        return _clip(value)
+    if issubclass(t, _ndarray):
+        return _encode_array(_ndarray.view(value, _ndarray))
+    if issubclass(t, _generic):  # numpy scalars: read through a 0-d array
+        return _encode_scalar(_np_array(value).item(), depth)
+    if issubclass(t, (bool, int, float, complex)):
+        return _encode_scalar(value, depth)
+    if issubclass(t, str):
+        return _clip(str.__str__(value))
+    if issubclass(t, (list, tuple)):
+        items = list(list.__iter__(value) if issubclass(t, list) else tuple.__iter__(value))
+        if len(items) > MAX_ELEMENTS:
             return {
-                "__object__": type(value).__name__ + " (too large)",
-                "repr": f"length {len(value)}",
+                "__object__": _type_name(t) + " (too large)",
+                "repr": f"length {len(items)}",
             }
-        return [encode(v, depth + 1) for v in value]
-    kind = f"{type(value).__module__}.{type(value).__qualname__}"
+        return [encode(v, depth + 1) for v in items]
     try:
         text = repr(value)
     except Exception as exc:  # a student's __repr__ may raise
         text = f"<repr raised {type(exc).__name__}>"
-    return {"__object__": kind, "repr": _clip(text, 300)}
+    return {"__object__": _type_name(t), "repr": _clip(text, 300)}
+
+
+def _encode_scalar(value, depth):
+    t = type(value)
+    if issubclass(t, complex):
+        return {"__complex__": [complex.real.__get__(value), complex.imag.__get__(value)]}
+    if issubclass(t, float):
+        return float.__float__(value)
+    if issubclass(t, int):  # bool included
+        return encode(bool(int.__int__(value)) if issubclass(t, bool) else int.__int__(value))
+    return encode(value, depth + 1)
+
+
+def _encode_array(value):
+    if value.size > MAX_ELEMENTS:
+        return {"__object__": "numpy.ndarray (too large)", "repr": f"shape {value.shape}"}
+    if value.dtype.kind not in "biuf":
+        kind = f"numpy.ndarray of dtype {value.dtype}"
+        return {"__object__": kind, "repr": _clip(repr(value), 300)}
+    data = value.tolist() if value.dtype.kind == "b" else value.astype(float).tolist()
+    return {"__ndarray__": data, "dtype": str(value.dtype), "shape": list(value.shape)}
 
 
 def decode_args(args, array_args):
     """Arguments of a case: JSON values, with the listed positions turned into float arrays."""
     out = []
     for i, a in enumerate(args):
-        out.append(np.array(a, dtype=float) if i in array_args else a)
+        out.append(_np_array(a, dtype=float) if i in array_args else a)
     return out
 
 
 @contextlib.contextmanager
 def time_limit(seconds):
     """Raise :class:`CaseTimeout` in the body after ``seconds`` (main thread only)."""
-    usable = seconds and threading.current_thread() is threading.main_thread()
+    usable = seconds and _current_thread() is _main_thread()
     if not usable:
         yield
         return
@@ -100,13 +155,20 @@ def time_limit(seconds):
     def _alarm(signum, frame):
         raise CaseTimeout()
 
-    previous = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, float(seconds))
+    previous = _signal(_SIGALRM, _alarm)
+    _setitimer(_ITIMER_REAL, float(seconds))
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        _setitimer(_ITIMER_REAL, 0)
+        _signal(_SIGALRM, previous)
+
+
+def _exc_text(exc):
+    try:
+        return _text(exc)
+    except BaseException:  # noqa: B036 - a student's __str__ may raise anything
+        return "<the exception's text could not be read>"
 
 
 def _student_traceback(exc):
@@ -114,7 +176,10 @@ def _student_traceback(exc):
     tb = exc.__traceback__
     if tb is not None and tb.tb_frame.f_code.co_filename == _THIS_FILE:
         tb = tb.tb_next
-    text = "".join(traceback.format_exception(type(exc), exc, tb))
+    try:
+        text = "".join(traceback.format_exception(type(exc), exc, tb))
+    except BaseException:  # noqa: B036
+        text = "<the traceback could not be formatted>"
     # Cells are compiled to files named after the kernel's process id: name them alike, so the
     # same submission always gets the same report.
     return _clip(_CELL_FILE.sub('File "<notebook cell>"', text), 4000)
@@ -136,20 +201,20 @@ def call_case(fn, args, timeout=10.0):
     except CaseTimeout:
         return {"status": "timeout", "error": f"did not return within {timeout:g} s"}
     except NotImplementedError as exc:
-        return {"status": "not_implemented", "error": _clip(str(exc), 500)}
+        return {"status": "not_implemented", "error": _clip(_exc_text(exc), 500)}
     except KeyboardInterrupt:
         raise  # an interrupt stops the whole cell, not just this call
     except BaseException as exc:  # noqa: B036 - SystemExit etc. are results too
         return {
             "status": "error",
-            "error": _clip(f"{type(exc).__name__}: {exc}", 500),
+            "error": _clip(f"{_text(type(exc).__name__)}: {_exc_text(exc)}", 500),
             "traceback": _student_traceback(exc),
             "printed": _clip(printed.getvalue()),
         }
     try:
         encoded = encode(value)
-    except BaseException as exc:  # noqa: B036 - a hostile object must not stop grading
-        encoded = {"__object__": type(value).__name__, "repr": f"<could not encode: {exc!r}>"}
+    except BaseException:  # noqa: B036 - a hostile object must not stop grading
+        encoded = {"__object__": _type_name(type(value)), "repr": "<could not be encoded>"}
     return {"status": "ok", "value": encoded, "printed": _clip(printed.getvalue())}
 
 
@@ -161,7 +226,7 @@ def _user_names(namespace):
             continue
         if type(value).__name__ == "module":
             continue
-        names.append(name)
+        names.append(_clip(name, 200))
     return sorted(names)[:200]
 
 
@@ -231,7 +296,7 @@ def answer_question(namespace, spec):
         return out
     fn = namespace[name]
     if not callable(fn):
-        out["status"], out["type"] = "not_callable", type(fn).__name__
+        out["status"], out["type"] = "not_callable", _type_name(type(fn))
         return out
     out["status"] = "ok"
     out["cases"] = run_cases(
@@ -241,5 +306,49 @@ def answer_question(namespace, spec):
 
 
 def dumps(payload):
-    """JSON text of a payload (NaN and infinities as JSON's common extension tokens)."""
-    return json.dumps(payload, allow_nan=True)
+    """JSON text of a payload: exact JSON types only (``TypeError`` for anything else); NaN and
+    infinities as JSON's common extension tokens."""
+    out = []
+    _write(payload, out, 0)
+    return "".join(out)
+
+
+def _write(v, out, depth):
+    t = type(v)
+    if depth > 4 * _MAX_DEPTH:
+        raise TypeError("payload nested too deeply")
+    if v is None:
+        out.append("null")
+    elif t is bool:
+        out.append("true" if v else "false")
+    elif t is int:
+        out.append(_int_repr(v))
+    elif t is float:
+        if v != v:
+            out.append("NaN")
+        elif v in (math.inf, -math.inf):
+            out.append("Infinity" if v > 0 else "-Infinity")
+        else:
+            out.append(_float_repr(v))
+    elif t is str:
+        out.append(_encode_str(v))
+    elif t is list:
+        out.append("[")
+        for i, item in enumerate(v):
+            if i:
+                out.append(",")
+            _write(item, out, depth + 1)
+        out.append("]")
+    elif t is dict:
+        out.append("{")
+        for i, (key, item) in enumerate(v.items()):
+            if type(key) is not str:
+                raise TypeError(f"payload key of type {type(key).__name__}")
+            if i:
+                out.append(",")
+            out.append(_encode_str(key))
+            out.append(":")
+            _write(item, out, depth + 1)
+        out.append("}")
+    else:
+        raise TypeError(f"not a JSON value: {t.__name__}")

@@ -45,6 +45,8 @@ def _group_lines(g: Group, *, reveal: bool = True, indent: str = "  ") -> list[s
 
 def question_lines(q: QuestionResult, *, reveal: bool = True) -> list[str]:
     lines = [f"{q.qid} {q.title}: {_pts(q.score)} / {q.points:g}"]
+    if q.void and not q.summary.endswith(q.void):
+        lines.append(f"  scored 0: {q.void}")
     if q.summary:
         lines.append(f"  {q.summary}")
         if not q.groups or all(
@@ -74,6 +76,24 @@ def notebook_lines(result: GradeResult) -> list[str]:
     return lines
 
 
+def sandbox_lines(result: GradeResult) -> list[str]:
+    """Uses of the reference or the grader, tampering, and the limits the notebook hit."""
+    lines = []
+    for f in result.findings:
+        serves = (
+            f"question {', '.join(f['questions'])}"
+            if f["questions"]
+            else "not tied to one question"
+        )
+        lines.append(f"FLAG: {f['text']} ({serves})")
+    lines += [f"FLAG: {t}" for t in result.integrity]
+    for lim in result.limits:
+        where = f"cell {lim['cell']}" if lim["cell"] else "grading"
+        detail = f" ({lim['detail']})" if lim.get("detail") else ""
+        lines.append(f"LIMIT: {where} hit {lim['text']}{detail}")
+    return lines
+
+
 def terminal(result: GradeResult) -> str:
     """The full report as text."""
     out = [f"{result.title}", f"File: {result.path}"]
@@ -83,6 +103,7 @@ def terminal(result: GradeResult) -> str:
     out.append(how)
     for note in result.notes:
         out.append(f"Note: {note}")
+    out += sandbox_lines(result)
     for problem in result.problems:
         out.append(f"NOT GRADED: {problem}")
     out.append("")
@@ -105,7 +126,7 @@ def gradescope(result: GradeResult) -> dict:
     """Gradescope's ``results.json`` for ``result``."""
     tests = []
     for q in result.questions:
-        if not q.groups:
+        if not q.groups or q.void:
             tests.append(
                 {
                     "name": f"{q.qid} {q.title}",
@@ -113,7 +134,9 @@ def gradescope(result: GradeResult) -> dict:
                     "score": 0.0,
                     "max_score": float(q.points),
                     "status": "failed",
-                    "output": q.summary,
+                    "output": "\n".join(
+                        t for t in (q.summary, q.void and f"scored 0: {q.void}") if t
+                    ),
                     "visibility": "visible",
                 }
             )
@@ -139,6 +162,7 @@ def gradescope(result: GradeResult) -> dict:
     summary = [f"{result.title}: {_pts(sum(t['score'] for t in tests))} / {result.max_score:g}"]
     summary += [f"NOT GRADED: {p}" for p in result.problems]
     summary += [f"Note: {n}" for n in result.notes]
+    summary += sandbox_lines(result)
     nb = notebook_lines(result)
     if nb:
         summary += ["", "Notebook cells", *nb]
@@ -154,6 +178,9 @@ def gradescope(result: GradeResult) -> dict:
             "max_score": result.max_score,
             "seed": result.seed,
             "identified_by": result.identified_by,
+            "limits": result.limits,
+            "forbidden_imports": result.findings,
+            "integrity": result.integrity,
         },
     }
 
