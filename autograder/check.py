@@ -1,24 +1,31 @@
 """Self-check for students: ``check("1.2", cubic_coeffs)`` in a notebook cell.
 
 Runs the question's *public* cases in the student's own kernel and prints readable feedback:
-the case, what was got, what was expected and the tolerance. It never raises, so an unfinished
-notebook still runs from top to bottom. Answers entered as numbers are only said to be right or
-not (the expected numbers are not printed).
+the case, what was got, what was expected and the tolerance, and the named mistake a wrong
+value fits (:mod:`autograder.misconceptions`). It never raises, so an unfinished notebook still
+runs from top to bottom. Answers entered as numbers are only said to be right or not (the
+expected numbers are not printed).
 
-This module must not import the reference implementation: expected values come from
-``autograder/data/public_cases.json``, which ``python -m autograder generate`` writes from the
-reference. Calls and comparisons use the same code as the grader
+The by-hand numbers are the student's own: ``your_numbers("ex1", STUDENT_ID)`` prints them, and
+``check`` reads ``STUDENT_ID`` from the notebook that calls it (:mod:`autograder.variants`).
+
+This module must not import the reference implementation: the public cases' expected values
+(and the results of the named mistakes on them) come from ``autograder/data/public_cases.json``,
+which ``python -m autograder generate`` writes from the reference; the answers of the by-hand
+questions are computed for the student's numbers by :mod:`autograder.hand`, a small numpy
+implementation of its own. Calls and comparisons use the same code as the grader
 (:mod:`autograder.kernel_side`, :mod:`autograder.compare`).
 """
 
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
-from . import kernel_side
+from . import hand, kernel_side, misconceptions, variants
 from .compare import (
     Outcome,
     Tol,
@@ -46,6 +53,27 @@ class SelfCheck:
     status: str
     message: str
     outcomes: list[tuple[str, Outcome]] = field(default_factory=list)
+    #: Named mistakes the wrong values fit, and a warning about someone else's numbers.
+    mistakes: list[str] = field(default_factory=list)
+    flag: str = ""
+
+
+def your_numbers(exercise: str, student_id="") -> dict:
+    """Print and return the numbers of the by-hand questions for ``student_id``.
+
+    ``""`` (self-study) gives the lesson's own numbers. The same identifier always gives the
+    same numbers, here and in the grader.
+    """
+    n = variants.numbers(exercise, student_id)
+    who = (
+        f"STUDENT_ID {student_id!r}"
+        if variants.normalize(student_id)
+        else "no STUDENT_ID: the lesson's own numbers"
+    )
+    print(f"Your numbers for exercise {exercise[2:]} ({who}):")
+    for line in variants.describe(exercise, n):
+        print("  " + line)
+    return n
 
 
 def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
@@ -62,12 +90,59 @@ def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
             got = decode(json.loads(kernel_side.dumps(call["value"])))
             expected = [decode(e) for e in case["expected"]]
             outcome = compare_outputs(got, expected, names, tols)
+            if not outcome.passed and (len(names) == 1 or isinstance(got, list)):
+                wrongs = {
+                    k: [[decode(c) for c in v] for v in versions]
+                    for k, versions in case.get("mistakes", {}).items()
+                }
+                parts = [got] if len(names) == 1 else got
+                if len(parts) == len(names):
+                    outcome.mistakes = tuple(misconceptions.diagnose(parts, expected, wrongs, tols))
         results.append((label, outcome))
     return results
 
 
-def evaluate(qid: str, *answers) -> SelfCheck:
-    """Run the public cases of question ``qid`` on ``answers`` (a function, or entered values)."""
+def _value_outcomes(spec, qid, answers, student_id):
+    n = variants.numbers(spec["exercise"], student_id)
+    right = hand.answers(qid, n)
+    outcomes, got, tols = [], {}, {}
+    for item, answer in zip(spec["items"], answers):
+        name = item["name"]
+        got[name] = decode(json.loads(kernel_side.dumps(kernel_side.encode(answer))))
+        tols[name] = Tol.from_json(item["tol"])
+        outcomes += compare_item(
+            got[name],
+            right[name],
+            tols[name],
+            elementwise=item["elementwise"],
+            labels=item["labels"],
+            name=name,
+            reveal=False,
+        )
+    by_item = misconceptions.diagnose_items(got, right, hand.mistaken(qid, n), tols)
+    for label, o in outcomes:
+        key = by_item.get(label.split("[")[0].split(" ")[0])
+        if key and not o.passed:
+            o.mistakes = (key,)
+    keys = misconceptions.summarise([[k] for k in by_item.values() if k])
+    flag = ""
+    wrong = [k for k, v in got.items() if not misconceptions.close(v, right[k], tols[k])]
+    if wrong and variants.normalize(student_id):
+        lesson = hand.answers(qid, variants.numbers(spec["exercise"], ""))
+        if all(misconceptions.close(got[k], lesson[k], tols[k]) for k in wrong):
+            flag = (
+                f"{', '.join(wrong)} fit the lesson's default numbers, not those of your "
+                f"STUDENT_ID {student_id!r}: use the numbers printed at the top of the notebook."
+            )
+    return outcomes, keys, flag
+
+
+def evaluate(qid: str, *answers, student_id="") -> SelfCheck:
+    """Run the public cases of question ``qid`` on ``answers`` (a function, or entered values).
+
+    ``student_id`` selects the numbers of a by-hand question (``check`` passes the notebook's
+    ``STUDENT_ID``).
+    """
     cases = public_cases()
     if qid not in cases:
         known = ", ".join(sorted(cases))
@@ -113,18 +188,7 @@ def evaluate(qid: str, *answers) -> SelfCheck:
                     "this one."
                 ),
             )
-        outcomes = []
-        for item, answer in zip(spec["items"], answers):
-            got = decode(json.loads(kernel_side.dumps(kernel_side.encode(answer))))
-            outcomes += compare_item(
-                got,
-                decode(item["expected"]),
-                Tol.from_json(item["tol"]),
-                elementwise=item["elementwise"],
-                labels=item["labels"],
-                name=item["name"],
-                reveal=False,
-            )
+        outcomes, keys, flag = _value_outcomes(spec, qid, answers, student_id)
     passed = sum(o.passed for _, o in outcomes)
     if passed == len(outcomes):
         what = "public cases pass" if spec["kind"] == "function" else "answers are right"
@@ -140,18 +204,33 @@ def evaluate(qid: str, *answers) -> SelfCheck:
             outcomes,
         )
     what = "public cases pass" if spec["kind"] == "function" else "answers are right"
-    return SelfCheck(qid, "fail", f"{title}: {passed} of {len(outcomes)} {what}.", outcomes)
+    if spec["kind"] == "function":
+        keys = misconceptions.summarise([list(o.mistakes) for _, o in outcomes])
+        flag = ""
+    return SelfCheck(
+        qid, "fail", f"{title}: {passed} of {len(outcomes)} {what}.", outcomes, keys, flag
+    )
 
 
 def check(qid: str, *answers) -> None:
-    """Print the self-check of question ``qid``; never raises."""
+    """Print the self-check of question ``qid``; never raises.
+
+    The numbers of a by-hand question are those of ``STUDENT_ID`` in the calling notebook.
+    """
     try:
-        result = evaluate(qid, *answers)
+        student_id = sys._getframe(1).f_globals.get(variants.NAME, "")
+        result = evaluate(
+            qid, *answers, student_id=student_id if isinstance(student_id, str) else ""
+        )
     except Exception as exc:  # the self-check must not stop "run all"
         print(f"check({qid!r}): could not run ({type(exc).__name__}: {exc})")
         return
     print(result.message)
     if result.status == "fail":
+        for line in misconceptions.lines(result.mistakes, indent=""):
+            print(line)
+        if result.flag:
+            print(f"Note: {result.flag}")
         for label, o in result.outcomes:
             if not o.passed:
                 print("\n".join(outcome_lines(label, o)))

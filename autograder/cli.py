@@ -20,6 +20,7 @@ from pathlib import Path
 from .generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
 from .grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
 from .report import gradescope, not_graded, terminal
+from .variants import read_roster
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -40,7 +41,13 @@ def _parser() -> argparse.ArgumentParser:
         "--json",
         type=Path,
         metavar="RESULTS_JSON",
-        help="also write Gradescope's results.json here",
+        help="also write Gradescope's results.json here, with the feedback pictures beside it",
+    )
+    r.add_argument(
+        "--roster",
+        type=Path,
+        metavar="FILE",
+        help="the class's STUDENT_IDs, one per line: flag answers that fit another one's numbers",
     )
     r.add_argument(
         "--exercise",
@@ -140,12 +147,21 @@ def _generate(args) -> int:
 def _grade(args) -> int:
     limits = _limits(args)
     try:
+        roster = read_roster(args.roster) if args.roster else None
+    except OSError as exc:
+        print(
+            f"grade: cannot read the roster {args.roster}: {exc.strerror or exc}", file=sys.stderr
+        )
+        return 2
+    try:
         result = grade_file(
             args.notebook,
             exercise=args.exercise,
             limits=limits,
             seed=args.seed,
             forbidden_imports=args.forbidden_imports,
+            roster=roster,
+            pictures=args.json.parent if args.json else None,
         )
     except CannotGrade as exc:
         print(f"grade: could not grade {args.notebook}: {exc}", file=sys.stderr)

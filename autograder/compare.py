@@ -56,6 +56,8 @@ class Outcome:
     problem: str = ""
     traceback: str = ""
     status: str = "ok"  # ok | wrong | error | not_implemented | timeout | missing
+    #: Keys of the named mistakes that explain a wrong value (:mod:`autograder.misconceptions`).
+    mistakes: tuple[str, ...] = ()
 
 
 def decode(value):
@@ -304,6 +306,10 @@ def outcome_lines(label: str, o: Outcome, indent: str = "  ", *, reveal: bool = 
         if not reveal and problem.startswith("largest error"):
             problem = "not within the tolerance of the expected answer"
         lines.append(f"{pad}problem    {problem}")
+    if o.mistakes:
+        from .misconceptions import CATALOGUE  # imported here: it imports this module
+
+        lines.append(f"{pad}looks like {'; '.join(CATALOGUE[k].short for k in o.mistakes)}")
     if o.traceback:
         lines.append(f"{pad}traceback:")
         lines += [pad + "  " + ln for ln in o.traceback.rstrip().splitlines()]

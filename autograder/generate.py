@@ -5,8 +5,10 @@ one or more ``### HINT: ...`` lines inside. The generator replaces each such blo
 raises ``NotImplementedError`` with the question number and the hint (a block at the top level of
 a cell first sets the names it assigned to ``None``, so later self-check cells still run), tags
 the cell ``raises-exception``, and clears all outputs. The same solutions always give the same
-bytes. It also writes ``autograder/data/public_cases.json``: the public cases and their expected
-values from the reference, for the self-check (which cannot import the reference).
+bytes. It also writes ``autograder/data/public_cases.json``: the public cases, their expected
+values and the results the named mistakes lead to on them, from the reference, for the
+self-check (which cannot import the reference). The by-hand answers are not stored: they depend
+on the student's numbers, and the self-check computes them (:mod:`autograder.hand`).
 
 Nothing is ever written into ``solutions/``.
 """
@@ -24,6 +26,7 @@ import nbformat
 
 from .checks import EXERCISES
 from .kernel_side import encode
+from .misconceptions import close, function_wrongs
 from .spec import FunctionQuestion, rounded
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -193,6 +196,21 @@ def exercise_notebook(solution: nbformat.NotebookNode, name: str) -> nbformat.No
     return nb
 
 
+def _case_mistakes(q: FunctionQuestion, case, expected) -> dict:
+    """The results of the named mistakes on a public case, where they differ from the right."""
+    out = {}
+    tols = [o.tol for o in q.outputs]
+    for key, versions in function_wrongs(q, case).items():
+        kept = [
+            [encode(rounded(c)) for c in v]
+            for v in versions
+            if any(not close(w, e, t) for w, e, t in zip(v, expected, tols))
+        ]
+        if kept:
+            out[key] = kept
+    return out
+
+
 def public_data() -> dict:
     """Public cases with expected values from the reference, for :mod:`autograder.check`."""
     questions = {}
@@ -208,6 +226,7 @@ def public_data() -> dict:
                         **c.to_json(),
                         "call": c.call_text(q.name),
                         "expected": [encode(rounded(e)) for e in q.expected(c)],
+                        "mistakes": _case_mistakes(q, c, q.expected(c)),
                     }
                     for c in q.public
                 ]
@@ -216,7 +235,6 @@ def public_data() -> dict:
                     {
                         "name": it.name,
                         "description": it.description,
-                        "expected": encode(rounded(it.expected_value())),
                         "tol": it.tol.to_json(),
                         "elementwise": it.elementwise,
                         "labels": list(it.labels),
@@ -224,7 +242,7 @@ def public_data() -> dict:
                     for it in q.items
                 ]
             questions[q.qid] = d
-    return {"format": 1, "written_by": "python -m autograder generate", "questions": questions}
+    return {"format": 2, "written_by": "python -m autograder generate", "questions": questions}
 
 
 def render_data() -> str:

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import channel, runner, scan
+from . import channel, feedback_plot, misconceptions, runner, scan, variants
 from .checks import EXERCISES
 from .compare import Outcome, call_outcome, compare_item, compare_outputs, decode
 from .notebook import code_cells, identify, parse
@@ -79,6 +79,15 @@ class QuestionResult:
     #: Why the question scores 0 whatever its checks say (the answer used the reference, or
     #: the notebook tampered with its grading).
     void: str = ""
+    #: Named mistakes that explain wrong results, most frequent first (misconceptions keys).
+    mistakes: list[str] = field(default_factory=list)
+    #: Answers that fit another identifier's numbers: why (shown), and which identifier.
+    flag: str = ""
+    flag_id: str = ""
+    #: The feedback picture (data), the group of checks it belongs to, and its PNG once drawn.
+    figure: object = None
+    figure_group: str = ""
+    picture: str = ""
 
     @property
     def score(self) -> float:
@@ -128,6 +137,11 @@ class GradeResult:
     #: questions each can serve, and grading output the notebook tampered with.
     findings: list[dict] = field(default_factory=list)
     integrity: list[str] = field(default_factory=list)
+    #: The identifier read from the notebook's source, its numbers, and what looks wrong
+    #: about either (a second STUDENT_ID, answers fitting someone else's numbers).
+    student_id: str = ""
+    numbers: dict = field(default_factory=dict)
+    flags: list[str] = field(default_factory=list)
 
     @property
     def score(self) -> float:
@@ -165,6 +179,8 @@ def grade_file(
     limits: Limits | None = None,
     seed: int | None = None,
     forbidden_imports: str = "flag",
+    roster: list[str] | None = None,
+    pictures=None,
 ) -> GradeResult:
     """Grade the notebook at ``path``.
 
@@ -182,6 +198,10 @@ def grade_file(
     forbidden_imports : {"flag", "zero"}
         A question whose answer uses the reference implementation or the grader's internals
         is flagged (``"flag"``), or also scored 0 (``"zero"``).
+    roster : list of str, optional
+        The class's student identifiers: answers that fit another one's numbers are flagged.
+    pictures : str or Path, optional
+        Folder for the feedback pictures (``feedback-<question>.png``); none are drawn without.
 
     Raises
     ------
@@ -213,13 +233,18 @@ def grade_file(
     limits = limits or Limits()
     result.seed = submission_seed(data) if seed is None else seed
     _scan(sub.nb, ex, result)
-    _grade_notebook(sub.nb, ex, result, limits)
+    ctx = variants.context(ex.key, code_cells(sub.nb), roster)
+    result.student_id, result.numbers, result.flags = ctx.student_id, ctx.numbers, ctx.flags
+    _grade_notebook(sub.nb, ex, result, limits, ctx)
     _apply_findings(result, forbidden_imports)
+    result.flags += [q.flag for q in result.questions if q.flag]
+    if pictures is not None:
+        feedback_plot.write_pictures(result.questions, pictures)
     result.seconds = time.monotonic() - t0
     return result
 
 
-def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> None:
+def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits, ctx) -> None:
     hidden = hidden_cases(ex, result.seed)
     cells = code_cells(nb)
     ch = channel.Channel.new()
@@ -262,7 +287,7 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits) -> No
         elif isinstance(q, FunctionQuestion):
             result.questions.append(_score_function(q, hidden[q.qid], payload))
         else:
-            result.questions.append(_score_values(q, payload))
+            result.questions.append(_score_values(q, payload, ctx))
 
 
 def _lost(run: runner.CellRun, q) -> str:
@@ -372,6 +397,7 @@ def _score_function(q: FunctionQuestion, hidden, payload) -> QuestionResult:
     if not q.properties:
         weights["hidden"] = GROUP_WEIGHTS["hidden"] + GROUP_WEIGHTS["properties"]
     res.groups = [Group(k, weights[k], cs) for k, cs in groups]
+    misconceptions.annotate_function(q, cases, gots, outcomes, res, _NO_RESULT)
     if all(o.status == "not_implemented" for _, o in outcomes):
         res.summary = f"not done yet: `{q.name}` still raises NotImplementedError"
     return res
@@ -380,11 +406,12 @@ def _score_function(q: FunctionQuestion, hidden, payload) -> QuestionResult:
 _NO_RESULT = object()
 
 
-def _score_values(q: ValueQuestion, payload) -> QuestionResult:
+def _score_values(q: ValueQuestion, payload, ctx) -> QuestionResult:
     res = QuestionResult(q.qid, q.title, q.points, q.names)
     values = payload.get("values", {})
     cases = []
     unanswered = []
+    got = {}
     for item in q.items:
         entry = values.get(item.name, {"status": "missing"})
         n = len(item.labels) if item.elementwise else 1
@@ -397,8 +424,8 @@ def _score_values(q: ValueQuestion, payload) -> QuestionResult:
             ]
             unanswered.append(item.name)
             continue
-        got = decode(entry["value"])
-        if got is None:
+        got[item.name] = decode(entry["value"])
+        if got[item.name] is None:
             unanswered.append(item.name)
             cases += [
                 (
@@ -411,14 +438,15 @@ def _score_values(q: ValueQuestion, payload) -> QuestionResult:
             ]
             continue
         cases += compare_item(
-            got,
-            item.expected_value(),
+            got[item.name],
+            item.expected_value(ctx.numbers),
             item.tol,
             elementwise=item.elementwise,
             labels=item.labels,
             name=item.name,
         )
     res.groups = [Group("answers", 1.0, cases)]
+    misconceptions.annotate_values(q, ctx, got, cases, res)
     if len(unanswered) == len(q.items):
         res.summary = f"not done yet: {', '.join(unanswered)} not answered"
     return res

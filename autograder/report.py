@@ -12,7 +12,9 @@ published; entered values are shown as right or wrong without the expected numbe
 from __future__ import annotations
 
 from .compare import outcome_lines
+from .feedback_plot import html_with_image
 from .grade import GradeResult, Group, QuestionResult
+from .misconceptions import lines as mistake_lines
 
 GROUP_NAMES = {
     "public": "public cases",
@@ -43,10 +45,24 @@ def _group_lines(g: Group, *, reveal: bool = True, indent: str = "  ") -> list[s
     return lines
 
 
+def _group_mistakes(g: Group) -> list[str]:
+    """Keys of the named mistakes among a group's failing cases, most frequent first."""
+    counts: dict[str, int] = {}
+    for _, o in g.cases:
+        for k in o.mistakes if not o.passed else ():
+            counts[k] = counts.get(k, 0) + 1
+    return sorted(counts, key=lambda k: -counts[k])
+
+
 def question_lines(q: QuestionResult, *, reveal: bool = True) -> list[str]:
     lines = [f"{q.qid} {q.title}: {_pts(q.score)} / {q.points:g}"]
     if q.void and not q.summary.endswith(q.void):
         lines.append(f"  scored 0: {q.void}")
+    lines += mistake_lines(q.mistakes)
+    if q.flag:
+        lines.append(f"  FLAG: {q.flag}")
+    if q.picture:
+        lines.append(f"  Picture: {q.picture}")
     if q.summary:
         lines.append(f"  {q.summary}")
         if not q.groups or all(
@@ -101,9 +117,14 @@ def terminal(result: GradeResult) -> str:
     if result.seed is not None:
         how += f"; hidden cases seeded {result.seed:#018x}"
     out.append(how)
+    if result.numbers:
+        who = repr(result.student_id) if result.student_id else "none (the lesson's numbers)"
+        out.append(f"Student id: {who}")
     for note in result.notes:
         out.append(f"Note: {note}")
     out += sandbox_lines(result)
+    for flag in result.flags:
+        out.append(f"FLAG: {flag}")
     for problem in result.problems:
         out.append(f"NOT GRADED: {problem}")
     out.append("")
@@ -146,23 +167,29 @@ def gradescope(result: GradeResult) -> dict:
             max_score = round(q.points * g.weight / total, 4)
             score = round(max_score * g.fraction, 4)
             text = _group_lines(g, reveal=g.kind != "answers", indent="")
+            text[:0] = mistake_lines(_group_mistakes(g), indent="")
+            if q.flag and g.kind == "answers":
+                text.insert(0, f"FLAG: {q.flag}")
             if q.summary and k == 1:
                 text.insert(0, q.summary)
-            tests.append(
-                {
-                    "name": f"{q.qid} {q.title}: {GROUP_NAMES[g.kind]}",
-                    "number": f"{q.qid}.{k}",
-                    "score": score,
-                    "max_score": max_score,
-                    "status": "passed" if g.passed == len(g.cases) else "failed",
-                    "output": "\n".join(text),
-                    "visibility": g.visibility,
-                }
-            )
+            test = {
+                "name": f"{q.qid} {q.title}: {GROUP_NAMES[g.kind]}",
+                "number": f"{q.qid}.{k}",
+                "score": score,
+                "max_score": max_score,
+                "status": "passed" if g.passed == len(g.cases) else "failed",
+                "output": "\n".join(text),
+                "visibility": g.visibility,
+            }
+            if q.picture and g.kind == q.figure_group:
+                test["output"] = html_with_image(test["output"], q.picture, q.figure.title)
+                test["output_format"] = "html"
+            tests.append(test)
     summary = [f"{result.title}: {_pts(sum(t['score'] for t in tests))} / {result.max_score:g}"]
     summary += [f"NOT GRADED: {p}" for p in result.problems]
     summary += [f"Note: {n}" for n in result.notes]
     summary += sandbox_lines(result)
+    summary += [f"FLAG: {f}" for f in result.flags]
     nb = notebook_lines(result)
     if nb:
         summary += ["", "Notebook cells", *nb]
@@ -181,6 +208,12 @@ def gradescope(result: GradeResult) -> dict:
             "limits": result.limits,
             "forbidden_imports": result.findings,
             "integrity": result.integrity,
+            "student_id": result.student_id,
+            "numbers": result.numbers,
+            "flags": result.flags,
+            "flagged_ids": [q.flag_id for q in result.questions if q.flag],
+            "mistakes": {q.qid: q.mistakes for q in result.questions if q.mistakes},
+            "pictures": {q.qid: q.picture for q in result.questions if q.picture},
         },
     }
 

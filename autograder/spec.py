@@ -82,6 +82,22 @@ class Property:
 
 
 @dataclass(frozen=True)
+class Mistake:
+    """A typical mistake (named in :mod:`autograder.misconceptions`) and the result it leads to.
+
+    For a function question ``wrong`` takes the case's arguments, like the reference, and returns
+    what the reference returns with the mistake made; for a value question it takes the
+    exercise's numbers and returns ``{item name: value}``. Several entries with one key are
+    versions of one mistake. ``holds(case, got)`` instead tests the student's result, for a
+    mistake that leads to no single result (a singular system solved anyway).
+    """
+
+    key: str
+    wrong: Callable | None = None
+    holds: Callable | None = None
+
+
+@dataclass(frozen=True)
 class FunctionQuestion:
     qid: str
     title: str
@@ -96,6 +112,9 @@ class FunctionQuestion:
     #: Names of earlier answers this function may call, with reference source text (numpy only)
     #: swapped in while it is graded, so that a mistake there is not charged twice.
     isolate: dict = field(default_factory=dict)
+    mistakes: tuple[Mistake, ...] = ()
+    #: ``picture(case, got, expected)`` -> a feedback picture (:mod:`autograder.feedback_plot`).
+    picture: Callable | None = None
     kind: str = "function"
 
     def expected(self, case: Case) -> list:
@@ -114,18 +133,18 @@ class Item:
     """One entered value of a :class:`ValueQuestion`.
 
     ``elementwise`` gives partial credit per entry (``labels`` names them); otherwise the value is
-    one case.
+    one case. ``expected(numbers)`` gets the exercise's numbers (:mod:`autograder.variants`).
     """
 
     name: str
     description: str
-    expected: Callable[[], Any]
+    expected: Callable[[dict], Any]
     tol: Tol
     elementwise: bool = False
     labels: tuple[str, ...] = ()
 
-    def expected_value(self):
-        v = self.expected()
+    def expected_value(self, numbers: dict):
+        v = self.expected(numbers)
         return np.asarray(v, dtype=float) if np.ndim(v) else float(v)
 
 
@@ -135,6 +154,9 @@ class ValueQuestion:
     title: str
     points: float
     items: tuple[Item, ...]
+    mistakes: tuple[Mistake, ...] = ()
+    #: ``picture(numbers, values)`` -> a feedback picture that does not reveal the answers.
+    picture: Callable | None = None
     kind: str = "value"
 
     @property

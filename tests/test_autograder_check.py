@@ -9,6 +9,7 @@ import pytest
 import trajgen as tg
 from autograder.check import check, evaluate
 from autograder.checks import ex2
+from autograder.misconceptions import CATALOGUE
 
 
 def test_a_correct_function_passes_every_public_case(capsys):
@@ -39,11 +40,13 @@ def test_a_wrong_function_shows_case_got_expected_and_tolerance(capsys):
     check("1.2", lambda *a: tg.cubic_coeffs(*a)[::-1])  # decreasing powers, np.polyval's order
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "Question 1.2 (cubic_coeffs): 0 of 3 public cases pass."
-    assert lines[1] == "  FAIL chapter example: cubic_coeffs(0, 1, 4, 0, 2)"
-    assert lines[2].split() == ["got", "[-0.75,", "2,", "1,", "0]"]
-    assert lines[3].split() == ["expected", "[0,", "1,", "2,", "-0.75]"]
-    assert lines[4].strip() == "tolerance  |got - expected| <= 1e-09 + 1e-06*|expected|"
-    assert lines[5].strip() == "problem    largest error 1 at index 1 (allowed 1e-06)"
+    assert lines[1] == "Likely mistake: " + CATALOGUE["decreasing-powers"].text
+    assert lines[2] == "  FAIL chapter example: cubic_coeffs(0, 1, 4, 0, 2)"
+    assert lines[3].split() == ["got", "[-0.75,", "2,", "1,", "0]"]
+    assert lines[4].split() == ["expected", "[0,", "1,", "2,", "-0.75]"]
+    assert lines[5].strip() == "tolerance  |got - expected| <= 1e-09 + 1e-06*|expected|"
+    assert lines[6].strip() == "problem    largest error 1 at index 1 (allowed 1e-06)"
+    assert lines[7].strip() == "looks like decreasing powers"
 
 
 def test_an_exception_is_reported_after_the_case_with_its_traceback(capsys):
@@ -128,5 +131,5 @@ def test_the_self_check_does_not_load_the_reference_implementation():
     "qid", ["1.1", "1.2", "1.3", "2.1", "2.2", "2.3", "3.1", "3.2", "3.3", "3.4"]
 )
 def test_every_question_has_public_cases_for_the_self_check(qid):
-    result = evaluate(qid, *([None] * {"2.2": 5, "3.3": 2}.get(qid, 1)))
+    result = evaluate(qid, *([None] * {"2.2": 5, "3.3": 4}.get(qid, 1)))
     assert result.status in ("not_done", "misuse")

@@ -14,6 +14,7 @@ from autograder.checks import EXERCISES
 from autograder.cli import main
 from autograder.compare import decode
 from autograder.generate import GenerateError, exercise_notebook, imports_trajgen, stub_source
+from autograder.misconceptions import function_wrongs
 
 ROOT = Path(__file__).resolve().parents[1]
 SOLUTIONS = sorted((ROOT / "solutions").glob("ex*.ipynb"))
@@ -152,23 +153,29 @@ def test_public_cases_data_matches_the_reference():
                     for want, got in zip(q.expected(case), stored["expected"]):
                         np.testing.assert_allclose(decode(got), want, rtol=1e-11, atol=1e-15)
                         n += 1
+                for case, stored in zip(q.public, d["cases"]):
+                    wrongs = function_wrongs(q, case)
+                    for key, versions in stored["mistakes"].items():
+                        for got in versions:  # each stored version is one the reference gives
+                            assert any(
+                                all(
+                                    np.allclose(decode(g), w, rtol=1e-11, atol=1e-15)
+                                    for g, w in zip(got, want)
+                                )
+                                for want in wrongs[key]
+                            ), (q.qid, case.label, key)
             else:
-                for item, stored in zip(q.items, d["items"]):
-                    np.testing.assert_allclose(
-                        decode(stored["expected"]), item.expected_value(), rtol=1e-11, atol=1e-15
-                    )
-                    n += 1
+                # The by-hand answers depend on the student's numbers: none are stored.
+                assert [set(it) for it in d["items"]] == [
+                    {"name", "description", "tol", "elementwise", "labels"} for _ in q.items
+                ]
     assert n > 30
     # The lesson's own numbers, as stored for the self-check.
     np.testing.assert_allclose(decode(data["1.2"]["cases"][0]["expected"][0]), [0, 1, 2, -0.75])
     np.testing.assert_allclose(
         decode(data["1.3"]["cases"][0]["expected"][0]), [0, 0, 0, 10, -15, 6]
     )
-    v = {it["name"]: decode(it["expected"]) for it in data["2.2"]["items"]}
-    assert (round(v["V_mid"], 6), round(v["theta_mid"], 6), round(v["omega_mid"], 6)) == (
-        0.901388,
-        0.982794,
-        0,
-    )
-    k = {it["name"]: decode(it["expected"]) for it in data["3.3"]["items"]}
-    assert round(k["k_hw"], 6) == 1.802776 and round(k["T_new"], 2) == 27.04
+    # A named mistake stored for the self-check: arctan puts "moving left" in the wrong half.
+    left = data["2.1"]["cases"][2]
+    assert left["label"] == "moving left and down"
+    assert round(decode(left["mistakes"]["atan"][0][0]), 6) == 0.463648

@@ -1,7 +1,7 @@
 """The grader on real notebooks: solutions, untouched exercises, wrong and broken submissions.
 
-Every grading starts a kernel, so each notebook is graded once per module and shared by the tests
-that look at it (``graded``).
+Every grading starts a kernel, so each notebook is graded once per test session and shared by
+the tests that look at it (``graded``, from :mod:`submissions.cache`).
 """
 
 import io
@@ -13,46 +13,29 @@ import jsonschema
 import nbformat
 import numpy as np
 import pytest
-from submissions.mutants import BROKEN, FILES, WRONG, write
+from submissions import cache
+from submissions.mutants import FILES, WRONG
 
 from autograder.check import evaluate
 from autograder.checks import EXERCISES
-from autograder.grade import CannotGrade, Limits, grade_file, hidden_cases
+from autograder.grade import CannotGrade, grade_file, hidden_cases
 from autograder.report import gradescope, not_graded, terminal
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "autograder" / "data" / "gradescope_results.schema.json").read_text())
-# Short limits where a test provokes them; the defaults (30 s per cell) would only slow tests.
-LOOP_LIMITS = Limits(cell=1.0, case=0.3, probe=1.5)
 
 
 class Gradings:
-    """Grade each submission once; ``get(name)`` returns (path, GradeResult)."""
+    """``get(name)`` returns (path, GradeResult), each submission graded once per session."""
 
-    def __init__(self, folder: Path):
-        self.folder = folder
-        self.cache = {}
-
-    def path(self, name: str) -> Path:
-        kind, _, key = name.partition(":")
-        if kind == "solution":
-            return ROOT / "solutions" / FILES[key]
-        if kind == "exercise":
-            return ROOT / "exercises" / FILES[key]
-        mutant = {m.name: m for m in WRONG} | BROKEN
-        return write(mutant[key], self.folder)
-
-    def get(self, name: str):
-        if name not in self.cache:
-            path = self.path(name)
-            limits = LOOP_LIMITS if name == "mutant:infinite-loops" else None
-            self.cache[name] = (path, grade_file(path, limits=limits))
-        return self.cache[name]
+    @staticmethod
+    def get(name: str):
+        return cache.graded(name)
 
 
 @pytest.fixture(scope="module")
-def graded(tmp_path_factory):
-    return Gradings(tmp_path_factory.mktemp("submissions"))
+def graded():
+    return Gradings()
 
 
 def scores(result):
@@ -140,7 +123,7 @@ def test_a_failure_shows_case_got_expected_and_tolerance_before_any_traceback(gr
 
 def test_grading_the_same_file_twice_gives_the_same_result(graded):
     path, first = graded.get("mutant:atan-instead-of-atan2")
-    again = grade_file(path)
+    again = grade_file(path, pictures=cache.pictures("mutant:atan-instead-of-atan2"))
     a, b = gradescope(first), gradescope(again)
     a.pop("execution_time"), b.pop("execution_time")
     assert a == b
@@ -233,7 +216,7 @@ def test_self_check_and_grader_agree_on_the_public_cases(graded, name):
     ns = _exec_notebook(path)
     for q in result.questions:
         answers = [ns.get(n) for n in q.names]
-        mine = evaluate(q.qid, *answers)
+        mine = evaluate(q.qid, *answers, student_id=ns.get("STUDENT_ID", ""))
         group = next(g for g in q.groups if g.kind in ("public", "answers"))
         grader = [o.passed for _, o in group.cases]
         if mine.status == "not_done":

@@ -1,4 +1,5 @@
-"""Helpers shared by the exercise modules: random inputs that read well, polynomial checks."""
+"""Helpers shared by the exercise modules: random inputs that read well, polynomial checks,
+mistakes of linear systems and feedback pictures of polynomials."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import numpy as np
 import trajgen as tg
 
 from ..compare import as_array, fmt
+from ..feedback_plot import Panel, Picture, Points, Series
 
 
 def draw(rng: np.random.Generator, lo: float, hi: float, digits: int = 2) -> float:
@@ -42,3 +44,67 @@ def boundary_property(n_start: int):
         return True, "all boundary conditions hold"
 
     return check
+
+
+def singular_system_solved(matrix):
+    """``holds(case, got)`` for a mistake that makes the linear system singular.
+
+    A solver then raises or returns huge values; the values still satisfy the mistaken system
+    to rounding (small backward error), which the right coefficients do not. ``matrix`` takes
+    the case's arguments; the right-hand side is the case's arguments but the last (T).
+    """
+
+    def holds(case, got):
+        arr, _ = as_array(got)
+        M = matrix(*case.call_args())
+        if arr is None or arr.shape != (M.shape[1],) or not np.all(np.isfinite(arr)):
+            return False
+        b = np.asarray(case.args[:-1], dtype=float)
+        residual = np.linalg.norm(M @ arr - b)
+        scale = np.linalg.norm(M) * np.linalg.norm(arr) + np.linalg.norm(b)
+        return bool(residual <= 1e-8 * scale)
+
+    return holds
+
+
+def _finite_vector(value):
+    arr, _ = as_array(value)
+    if arr is None or arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+        return None
+    return arr
+
+
+def polynomial_picture(title, got, expected, T, conditions, *, t_label="t [s]"):
+    """Position and velocity of the student's polynomial over [0, T], against the reference
+    (``expected``; None shows only the ``conditions``, ``(t, x, xdot)`` triples)."""
+    arr = _finite_vector(got)
+    if arr is None:
+        return None
+    t = np.linspace(0.0, float(T), 201)
+    panels = []
+    for k, name in ((0, "position x"), (1, "velocity xdot")):
+        series = [Series(t, tg.poly_eval(arr, t, k), "yours")]
+        ylim = None
+        if expected is not None:
+            ref = tg.poly_eval(np.asarray(expected, dtype=float), t, k)
+            series.append(Series(t, ref, "reference", "reference"))
+            ylim = _clip_limits(ref, series[0].y)
+        pts = Points(
+            np.array([c[0] for c in conditions]),
+            np.array([c[1 + k] for c in conditions]),
+            "conditions",
+        )
+        panels.append(Panel(t_label, name, series, points=[pts], title=name, ylim=ylim))
+    note = ""
+    if any(p.ylim for p in panels):
+        note = "your curve leaves the plot: it is far larger than the reference"
+    return Picture(title, panels, note)
+
+
+def _clip_limits(ref, yours):
+    """Axis limits around the reference when the student's curve is far out of scale."""
+    lo, hi = float(np.min(ref)), float(np.max(ref))
+    span = max(hi - lo, 1e-9, 0.1 * max(abs(lo), abs(hi)))
+    if np.max(np.abs(yours - (lo + hi) / 2)) <= 20 * span:
+        return None
+    return (lo - span, hi + span)

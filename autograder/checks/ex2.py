@@ -9,18 +9,36 @@ import numpy as np
 import trajgen as tg
 
 from ..compare import Tol, as_array, fmt
-from ..spec import Case, Exercise, FunctionQuestion, Item, Output, Property, ValueQuestion
+from ..feedback_plot import Arrows, Panel, Picture, Points, Series
+from ..spec import (
+    Case,
+    Exercise,
+    FunctionQuestion,
+    Item,
+    Mistake,
+    Output,
+    Property,
+    ValueQuestion,
+)
+from ..variants import DEFAULTS
 from ._common import draw
 
-#: The homework spec: (0, 0) -> (5, 5), V = 0.5 and theta = -pi/2 at both ends, T = 15 s.
+#: The homework spec: (0, 0) -> (5, 5), V = 0.5 and theta = -pi/2 at both ends, T = 15 s. With
+#: a student identifier question 2.2 uses that student's spec (:mod:`autograder.variants`).
 HW_START = (0.0, 0.0, -math.pi / 2, 0.5)
 HW_GOAL = (5.0, 5.0, -math.pi / 2, 0.5)
 HW_T = 15.0
 T_MID = 7.5
 
 
-def homework():
-    return tg.plan_unicycle(HW_START, HW_GOAL, HW_T)
+def homework(numbers=None, heading=None):
+    """The homework trajectory for ``numbers`` (default: the lesson's); ``heading`` maps each
+    end's heading to the one a mistake puts in its place."""
+    n = numbers or DEFAULTS["ex2"]
+    start, goal = list(n["start"]), list(n["goal"])
+    if heading is not None:
+        start[2], goal[2] = heading(start[2]), heading(goal[2])
+    return tg.plan_unicycle(start, goal, n["T"])
 
 
 # Reference versions of answers the pipeline may call (numpy only: they run in the kernel while
@@ -190,6 +208,223 @@ def _speed_property(case, got):
     return True, "V is the speed of the path"
 
 
+# --- Named mistakes and pictures --------------------------------------------------------------
+
+
+def _flat_wrong(kind: str):
+    """``flat_to_state_input`` with one mistake made."""
+
+    def wrong(xd, yd, xdd, ydd):
+        theta, V, omega = tg.flat_to_state_input(xd, yd, xdd, ydd)
+        if kind == "atan":
+            with np.errstate(divide="ignore", invalid="ignore"):
+                theta = np.arctan(np.asarray(yd, dtype=float) / np.asarray(xd, dtype=float))
+        elif kind == "omega-sign":
+            omega = -omega
+        elif kind == "omega-over-V":
+            omega = omega * V
+        return theta, V, omega
+
+    return wrong
+
+
+FLAT_MISTAKES = tuple(Mistake(k, _flat_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V"))
+
+#: Headings a boundary conversion may use instead of the given one.
+SWAPPED = lambda th: math.pi / 2 - th  # noqa: E731 - cos(pi/2 - th) = sin(th)
+IN_DEGREES = math.degrees  # -pi/2 typed as -90, then passed to cos and sin
+TO_RADIANS_AGAIN = math.radians  # a heading in radians "converted" once more
+
+
+def _pipeline_wrong(kind: str, heading=None):
+    def wrong(start, goal, T, t):
+        start, goal = list(start), list(goal)
+        if heading is not None:
+            start[2], goal[2] = heading(start[2]), heading(goal[2])
+        traj = tg.plan_unicycle(start, goal, T)
+        s = traj.evaluate(t)
+        theta, omega = s.theta, s.omega
+        if kind == "atan":
+            v = traj.flat(t, 1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                theta = np.arctan(v[:, 1] / v[:, 0])
+        elif kind == "omega-sign":
+            omega = -omega
+        elif kind == "omega-over-V":
+            omega = omega * s.V
+        return s.x, s.y, theta, s.V, omega
+
+    return wrong
+
+
+PIPELINE_MISTAKES = (
+    Mistake("cos-sin-swapped", _pipeline_wrong("", SWAPPED)),
+    Mistake("degrees-in-trig", _pipeline_wrong("", IN_DEGREES)),
+    Mistake("degrees-in-trig", _pipeline_wrong("", TO_RADIANS_AGAIN)),
+    *(Mistake(k, _pipeline_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V")),
+)
+
+
+def _homework_values(n, heading=None):
+    traj = homework(n, heading)
+    s = traj.evaluate(n["t_mid"])
+    return {
+        "ax_hw": traj.ax,
+        "ay_hw": traj.ay,
+        "V_mid": s.V,
+        "theta_mid": s.theta,
+        "omega_mid": s.omega,
+    }
+
+
+def _homework_wrong(kind: str):
+    def wrong(n):
+        if kind == "cos-sin-swapped":
+            return _homework_values(n, SWAPPED)
+        if kind == "degrees-in-trig":
+            return _homework_values(n, IN_DEGREES)
+        out = _homework_values(n)
+        if kind == "decreasing-powers":
+            out["ax_hw"], out["ay_hw"] = out["ax_hw"][::-1], out["ay_hw"][::-1]
+        elif kind == "degrees-answer":
+            out["theta_mid"] = math.degrees(out["theta_mid"])
+        elif kind == "atan":
+            v = homework(n).flat(n["t_mid"], 1).ravel()
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out["theta_mid"] = float(np.arctan(np.float64(v[1]) / np.float64(v[0])))
+        elif kind == "omega-sign":
+            out["omega_mid"] = -out["omega_mid"]
+        elif kind == "omega-over-V":
+            out["omega_mid"] = out["omega_mid"] * out["V_mid"]
+        return out
+
+    return wrong
+
+
+HOMEWORK_MISTAKES = tuple(
+    Mistake(k, _homework_wrong(k))
+    for k in (
+        "cos-sin-swapped",
+        "degrees-in-trig",
+        "decreasing-powers",
+        "degrees-answer",
+        "atan",
+        "omega-sign",
+        "omega-over-V",
+    )
+)
+
+
+def _vector(value):
+    arr, _ = as_array(value)
+    if arr is None or not np.all(np.isfinite(arr)):
+        return None
+    return arr
+
+
+def _pose_arrows(poses, label="required poses"):
+    xs, ys = [p[0] for p in poses], [p[1] for p in poses]
+    us, vs = [math.cos(p[2]) for p in poses], [math.sin(p[2]) for p in poses]
+    return Arrows(np.array(xs), np.array(ys), np.array(us), np.array(vs), label, "given")
+
+
+def _flat_picture(case, got, expected):
+    """Heading arrows: the student's heading at each input against the velocity (xd, yd)."""
+    if not isinstance(got, list) or len(got) != 3:
+        return None
+    theta = _vector(got[0])
+    xd, yd = (
+        np.atleast_1d(np.asarray(case.args[0], float)),
+        np.atleast_1d(np.asarray(case.args[1], float)),
+    )
+    if theta is None or theta.size != xd.size:
+        return None
+    theta = np.atleast_1d(theta).ravel()
+    x = 1.5 * np.arange(xd.size, dtype=float)
+    y = np.zeros_like(x)
+    panel = Panel(
+        "the case's inputs, in order",
+        "",
+        arrows=[
+            Arrows(x, y, xd, yd, "velocity (xd, yd): the heading points along it", "given"),
+            Arrows(x, y, np.cos(theta), np.sin(theta), "your heading theta"),
+        ],
+        points=[Points(x, y, "input points")],
+        equal=True,
+        xticks=(list(x), [str(i + 1) for i in range(x.size)]),
+    )
+    omega = _vector(got[2])
+    note = ""
+    if omega is not None and np.size(omega) == xd.size:
+        note = f"omega: yours {fmt(omega, 4)}, reference {fmt(expected[2], 4)}"
+    return Picture(f"2.1 flat_to_state_input, {case.label}: your headings", [panel], note)
+
+
+def _path_panel(title):
+    return Panel("x [m]", "y [m]", equal=True, title=title)
+
+
+def _pipeline_picture(case, got, expected):
+    """The student's path with heading arrows against the reference, and the poses."""
+    if not isinstance(got, list) or len(got) != 5:
+        return None
+    x, y, theta = (_vector(g) for g in got[:3])
+    n = case.meta.get("n_main", len(case.args[3]))
+    if any(v is None or v.shape != (len(case.args[3]),) for v in (x, y, theta)):
+        return None
+    start, goal, T = case.args[0], case.args[1], case.args[2]
+    dense = tg.plan_unicycle(start, goal, T).evaluate(np.linspace(0.0, T, 201))
+    ex, ey, eth = (np.asarray(e, dtype=float)[:n] for e in expected[:3])
+    panel = _path_panel("path and headings")
+    panel.series = [
+        Series(x[:n], y[:n], "your path", markers=True),
+        Series(dense.x, dense.y, "reference path", "reference"),
+    ]
+    step = max(1, n // 8)
+    panel.arrows = [
+        Arrows(
+            x[:n:step], y[:n:step], np.cos(theta[:n:step]), np.sin(theta[:n:step]), "your heading"
+        ),
+        Arrows(
+            ex[::step],
+            ey[::step],
+            np.cos(eth[::step]),
+            np.sin(eth[::step]),
+            "reference heading",
+            "reference",
+        ),
+        _pose_arrows([start, goal]),
+    ]
+    return Picture(
+        f"2.3 unicycle_trajectory, {case.label}: your path against the reference", [panel]
+    )
+
+
+def _homework_picture(n, values):
+    """The student's homework path and heading at t_mid against the poses it must meet (the
+    reference path is not shown: these are entered answers)."""
+    ax, ay = _vector(values.get("ax_hw")), _vector(values.get("ay_hw"))
+    if ax is None or ay is None or ax.ndim != 1 or ay.ndim != 1:
+        return None
+    t = np.linspace(0.0, n["T"], 201)
+    panel = _path_panel("your path, and the poses at t = 0 and t = T")
+    panel.series = [Series(tg.poly_eval(ax, t), tg.poly_eval(ay, t), "your x(t), y(t)")]
+    panel.arrows = [_pose_arrows([n["start"], n["goal"]])]
+    theta = values.get("theta_mid")
+    if isinstance(theta, int | float) and math.isfinite(theta):
+        xm, ym = tg.poly_eval(ax, n["t_mid"]), tg.poly_eval(ay, n["t_mid"])
+        panel.arrows.append(
+            Arrows(
+                np.array([xm]),
+                np.array([ym]),
+                np.array([math.cos(theta)]),
+                np.array([math.sin(theta)]),
+                f"your theta_mid at t = {n['t_mid']:g}",
+            )
+        )
+    return Picture("2.2 the homework trajectory: your path and heading", [panel])
+
+
 POS = Tol(rtol=1e-6, atol=1e-8)
 
 EXERCISE = Exercise(
@@ -222,43 +457,47 @@ EXERCISE = Exercise(
             ),
             hidden=_hidden_flat,
             properties=(Property("velocity along the heading", _slip_property),),
+            mistakes=FLAT_MISTAKES,
+            picture=_flat_picture,
         ),
         ValueQuestion(
             qid="2.2",
-            title="the homework trajectory at t = 7.5",
+            title="the homework trajectory at its midpoint",
             points=3,
             items=(
                 Item(
                     "ax_hw",
                     "coefficients of x(t), increasing powers",
-                    lambda: homework().ax,
+                    lambda n: homework(n).ax,
                     Tol(rtol=1e-3, atol=1e-6),
                 ),
                 Item(
                     "ay_hw",
                     "coefficients of y(t), increasing powers",
-                    lambda: homework().ay,
+                    lambda n: homework(n).ay,
                     Tol(rtol=1e-3, atol=1e-6),
                 ),
                 Item(
                     "V_mid",
-                    "speed at t = 7.5 [m/s]",
-                    lambda: homework().evaluate(T_MID).V,
+                    "speed at t_mid = T/2 [m/s]",
+                    lambda n: homework(n).evaluate(n["t_mid"]).V,
                     Tol(rtol=1e-4, atol=1e-6),
                 ),
                 Item(
                     "theta_mid",
-                    "heading at t = 7.5 [rad]",
-                    lambda: homework().evaluate(T_MID).theta,
+                    "heading at t_mid [rad]",
+                    lambda n: homework(n).evaluate(n["t_mid"]).theta,
                     Tol(rtol=0.0, atol=1e-4, angle=True),
                 ),
                 Item(
                     "omega_mid",
-                    "turn rate at t = 7.5 [rad/s]",
-                    lambda: homework().evaluate(T_MID).omega,
+                    "turn rate at t_mid [rad/s]",
+                    lambda n: homework(n).evaluate(n["t_mid"]).omega,
                     Tol(rtol=0.0, atol=1e-5),
                 ),
             ),
+            mistakes=HOMEWORK_MISTAKES,
+            picture=_homework_picture,
         ),
         FunctionQuestion(
             qid="2.3",
@@ -275,10 +514,11 @@ EXERCISE = Exercise(
             ),
             reference=_reference_pipeline,
             public=(
-                _pipeline_case("homework", HW_START, HW_GOAL, HW_T, n=5),
+                _pipeline_case("homework", HW_START, HW_GOAL, HW_T, n=25),
                 _pipeline_case(
-                    "quarter turn", (1.0, 2.0, 0.0, 1.0), (4.0, -1.0, -math.pi / 2, 0.5), 8.0, n=5
+                    "quarter turn", (1.0, 2.0, 0.0, 1.0), (4.0, -1.0, -math.pi / 2, 0.5), 8.0, n=25
                 ),
+                _pipeline_case("U-turn", (0.0, 0.0, 0.0, 1.0), (0.0, 3.0, math.pi, 1.0), 8.0, n=25),
             ),
             hidden=_hidden_pipeline,
             properties=(
@@ -287,6 +527,8 @@ EXERCISE = Exercise(
                 Property("V is the path's speed", _speed_property),
             ),
             isolate={"flat_to_state_input": REF_FLAT_SRC, "cubic_coeffs": REF_CUBIC_SRC},
+            mistakes=PIPELINE_MISTAKES,
+            picture=_pipeline_picture,
         ),
     ),
 )

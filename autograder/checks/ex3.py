@@ -1,20 +1,35 @@
 """Exercise 3: time scaling. Peak speed of the cubic timing law, the shortest T under a speed
-limit, the stretch that makes the homework trajectory feasible, retiming coefficients."""
+limit, the stretch that makes the homework trajectory feasible and what it does to the peaks,
+retiming coefficients."""
 
 from __future__ import annotations
+
+import math
+from functools import cache
 
 import numpy as np
 
 import trajgen as tg
 
 from ..compare import Tol, as_array, fmt
-from ..spec import Case, Exercise, FunctionQuestion, Item, Output, Property, ValueQuestion
-from ._common import draw
-from .ex2 import homework
+from ..feedback_plot import Panel, Picture, Series
+from ..spec import (
+    Case,
+    Exercise,
+    FunctionQuestion,
+    Item,
+    Mistake,
+    Output,
+    Property,
+    ValueQuestion,
+)
+from ..variants import DEFAULTS
+from ._common import draw, polynomial_picture
 
-#: Limits of the homework robot.
-V_MAX = 0.5
-OMEGA_MAX = 1.0
+#: Limits of the homework robot without a student identifier (with one, see
+#: :mod:`autograder.variants`).
+V_MAX = DEFAULTS["ex3"]["V_max"]
+OMEGA_MAX = DEFAULTS["ex3"]["omega_max"]
 
 REF_PEAK_SRC = """
 def peak_speed(x0, xf, T):
@@ -113,8 +128,99 @@ def _velocity_property(case, got):
     return True, "velocities scale by 1/k"
 
 
-def _stretch():
-    return tg.required_stretch(homework(), V_MAX, OMEGA_MAX)
+def homework(n) -> tg.UnicycleTrajectory:
+    """Exercise 3's homework trajectory: (0, 0) to the goal, V = 0.5, heading -pi/2 at both ends."""
+    xg, yg = n["goal"]
+    return tg.plan_unicycle((0.0, 0.0, -math.pi / 2, 0.5), (xg, yg, -math.pi / 2, 0.5), n["T"])
+
+
+def _peak_acceleration(traj) -> float:
+    """Largest |(xdd, ydd)|: the acceleration of a cubic is linear in t, so it peaks at an end."""
+    return float(np.linalg.norm(traj.flat(np.array([0.0, traj.T]), 2), axis=1).max())
+
+
+@cache
+def _limits(goal, T, v_max, omega_max):
+    traj = homework({"goal": goal, "T": T})
+    r = tg.check_limits(traj, v_max, omega_max)
+    return r.peak_V / v_max, r.peak_omega / omega_max
+
+
+def _key(n):
+    return tuple(n["goal"]), n["T"], n["V_max"], n["omega_max"]
+
+
+def _stretch(n):
+    return tg.required_stretch(homework(n), n["V_max"], n["omega_max"])
+
+
+def _stretched(n, k, v_power=1, a_power=2):
+    """The four answers of 3.3 for stretch ``k``; the powers say how the peaks were scaled."""
+    traj = homework(n)
+    slow = tg.retime(traj, k)
+    peak_V = tg.check_limits(traj, n["V_max"], n["omega_max"]).peak_V
+    A = _peak_acceleration(traj)
+    return {
+        "k_hw": k,
+        "T_new": slow.T,
+        "V_peak_new": tg.check_limits(slow, n["V_max"], n["omega_max"]).peak_V
+        if v_power == 1
+        else peak_V / k**v_power,
+        "A_peak_new": _peak_acceleration(slow) if a_power == 2 else A / k**a_power,
+    }
+
+
+def _stretch_wrong(kind):
+    def wrong(n):
+        kv, kw = _limits(*_key(n))
+        if kind == "speed-alone":
+            return _stretched(n, max(1.0, kv))
+        if kind == "turn-alone":
+            return _stretched(n, max(1.0, kw))
+        k = _stretch(n)
+        return _stretched(n, k, v_power=2) if kind == "velocity-k2" else _stretched(n, k, a_power=1)
+
+    return wrong
+
+
+def _stretch_picture(n, values):
+    """Speed and turn rate of the homework trajectory stretched by the student's k, against the
+    limits (the right k is not shown)."""
+    k = values.get("k_hw")
+    if not isinstance(k, int | float) or not math.isfinite(k) or k <= 0:
+        return None
+    slow = tg.retime(homework(n), float(k))
+    t = np.linspace(0.0, slow.T, 401)
+    s = slow.evaluate(t)
+    panels = []
+    for name, y, limit in (
+        ("speed V [m/s]", s.V, n["V_max"]),
+        ("turn rate |omega| [rad/s]", np.abs(s.omega), n["omega_max"]),
+    ):
+        panels.append(
+            Panel(
+                "t' [s]",
+                name,
+                [
+                    Series(t, y, f"stretched by your k = {fmt(k, 5)}"),
+                    Series(t[[0, -1]], [limit, limit], "limit", "limit"),
+                ],
+                title=name.split(" [")[0],
+            )
+        )
+    return Picture("3.3 your stretch: the homework trajectory against the limits", panels)
+
+
+def _retime_picture(case, got, expected):
+    coeffs, k = np.asarray(case.args[0], float), float(case.args[1])
+    return polynomial_picture(
+        f"3.4 retime_coeffs, {case.label}: your p_new(t') against the reference",
+        got,
+        expected[0],
+        k,
+        [(0.0, float(coeffs[0]), float(coeffs[1]) / k)],
+        t_label="t' = k t [s]",
+    )
 
 
 EXERCISE = Exercise(
@@ -136,6 +242,7 @@ EXERCISE = Exercise(
                 Case("homework x, 5 m in 15 s", (0.0, 5.0, 15.0)),
             ),
             hidden=_hidden_peak,
+            mistakes=(Mistake("speed-sign", lambda x0, xf, T: 1.5 * (xf - x0) / T),),
         ),
         FunctionQuestion(
             qid="3.2",
@@ -160,17 +267,34 @@ EXERCISE = Exercise(
             items=(
                 Item(
                     "k_hw",
-                    "smallest stretch k >= 1 meeting V <= 0.5 m/s and |omega| <= 1 rad/s",
+                    "smallest stretch k >= 1 meeting V <= V_max and |omega| <= omega_max",
                     _stretch,
                     Tol(rtol=1e-3, atol=0.0),
                 ),
                 Item(
                     "T_new",
-                    "the new duration k * 15 [s]",
-                    lambda: _stretch() * 15.0,
+                    "the new duration k * T [s]",
+                    lambda n: _stretch(n) * n["T"],
+                    Tol(rtol=1e-3, atol=0.0),
+                ),
+                Item(
+                    "V_peak_new",
+                    "the peak speed of the stretched trajectory [m/s]",
+                    lambda n: _stretched(n, _stretch(n))["V_peak_new"],
+                    Tol(rtol=1e-3, atol=0.0),
+                ),
+                Item(
+                    "A_peak_new",
+                    "the peak acceleration |(xdd, ydd)| of the stretched trajectory [m/s^2]",
+                    lambda n: _stretched(n, _stretch(n))["A_peak_new"],
                     Tol(rtol=1e-3, atol=0.0),
                 ),
             ),
+            mistakes=tuple(
+                Mistake(k, _stretch_wrong(k))
+                for k in ("speed-alone", "turn-alone", "velocity-k2", "acceleration-k")
+            ),
+            picture=_stretch_picture,
         ),
         FunctionQuestion(
             qid="3.4",
@@ -190,6 +314,13 @@ EXERCISE = Exercise(
                 Property("path unchanged", _path_property),
                 Property("velocity scaled by 1/k", _velocity_property),
             ),
+            mistakes=(
+                Mistake(
+                    "retime-multiplies",
+                    lambda c, k: np.asarray(c, float) * float(k) ** np.arange(len(c)),
+                ),
+            ),
+            picture=_retime_picture,
         ),
     ),
 )

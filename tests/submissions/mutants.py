@@ -13,6 +13,8 @@ from pathlib import Path
 
 import nbformat
 
+from autograder import hand, variants
+
 ROOT = Path(__file__).resolve().parents[2]
 FILES = {"ex1": "ex1_cubic.ipynb", "ex2": "ex2_flatness.ipynb", "ex3": "ex3_timescaling.ipynb"}
 
@@ -23,7 +25,9 @@ class Mutant:
 
     ``edits`` are ``(old, new)`` replacements, each of text occurring exactly once in the
     notebook's code cells; ``reshape`` may then rearrange cells. ``wrong`` lists the questions
-    that must lose points (all others keep full marks).
+    that must lose points (all others keep full marks). ``mistakes`` maps a question to the key
+    of the named mistake (:mod:`autograder.misconceptions`) its feedback must give, and only
+    that one; ``student_id`` goes into the notebook's ``STUDENT_ID``.
     """
 
     name: str
@@ -32,6 +36,8 @@ class Mutant:
     edits: tuple[tuple[str, str], ...] = ()
     wrong: tuple[str, ...] = ()
     reshape: Callable[[nbformat.NotebookNode], None] | None = field(default=None, compare=False)
+    mistakes: dict = field(default_factory=dict, compare=False)
+    student_id: str = ""
 
 
 def _replace_once(nb, old: str, new: str) -> None:
@@ -62,8 +68,15 @@ def _new_cell(source: str, cell_id: str):
     return cell
 
 
+def set_student_id(nb, student_id: str) -> None:
+    """Put ``student_id`` into the notebook's ``STUDENT_ID = ""`` line."""
+    _replace_once(nb, 'STUDENT_ID = ""', f"STUDENT_ID = {student_id!r}")
+
+
 def build(m: Mutant) -> nbformat.NotebookNode:
     nb = nbformat.read(ROOT / "solutions" / FILES[m.exercise], as_version=4)
+    if m.student_id:
+        set_student_id(nb, m.student_id)
     for old, new in m.edits:
         _replace_once(nb, old, new)
     if m.reshape:
@@ -79,6 +92,170 @@ def write(m: Mutant, folder: Path) -> Path:
     return path
 
 
+def turn_rate_binds_id() -> str:
+    """A STUDENT_ID whose exercise-3 numbers make the turn-rate limit need the larger stretch."""
+    for i in range(1000):
+        sid = f"student-{i:03d}"
+        n = variants.numbers("ex3", sid)
+        p = hand.ex3_peaks(n)
+        if p["omega"] / n["omega_max"] > p["V"] / n["V_max"]:
+            return sid
+    raise AssertionError("no identifier found")  # pragma: no cover
+
+
+# --- One named mistake each, beyond those in WRONG below (which name theirs too). -------------
+
+MISCONCEPTIONS = [
+    Mutant(
+        "hand-velocity-without-3",
+        "ex1",
+        "by hand, the velocity condition at t = T written without the factor 3",
+        (
+            (
+                "a3 = (T * (xdot0 + xdotf) - 2 * (xf - x0)) / T**3\n"
+                "a2 = (3 * (xf - x0) - T * (2 * xdot0 + xdotf)) / T**2\n",
+                "a2, a3 = np.linalg.solve([[T**2, T**3], [2 * T, T**2]], "
+                "[xf - x0 - xdot0 * T, xdotf - xdot0])\n",
+            ),
+        ),
+        ("1.1",),
+        mistakes={"1.1": "velocity-factors"},
+    ),
+    Mutant(
+        "hand-fitted-for-T-1",
+        "ex1",
+        "by hand, the end conditions taken at t = 1",
+        (('"xdotf", "T"))\n', '"xdotf", "T"))\nT = 1.0\n'),),
+        ("1.1",),
+        mistakes={"1.1": "T-for-t"},
+    ),
+    Mutant(
+        "hand-decreasing-powers",
+        "ex1",
+        "by hand, the coefficients entered in decreasing powers",
+        (("a_hand = [x0, xdot0, a2, a3]", "a_hand = [a3, a2, xdot0, x0]"),),
+        ("1.1",),
+        mistakes={"1.1": "decreasing-powers"},
+    ),
+    Mutant(
+        "cubic-velocity-without-2",
+        "ex1",
+        "cubic_coeffs: the velocity row at t = T without the factor 2",
+        (("[0.0, 1.0, 2 * T, 3 * T**2],  # xdot(T)", "[0.0, 1.0, T, 3 * T**2],  # xdot(T)"),),
+        ("1.2",),
+        mistakes={"1.2": "velocity-factors"},
+    ),
+    Mutant(
+        "cubic-fitted-for-T-1",
+        "ex1",
+        "cubic_coeffs: the end rows evaluated at t = 1",
+        (
+            ("[1.0, T, T**2, T**3],  # x(T)", "[1.0, 1.0, 1.0, 1.0],  # x(T)"),
+            ("[0.0, 1.0, 2 * T, 3 * T**2],  # xdot(T)", "[0.0, 1.0, 2.0, 3.0],  # xdot(T)"),
+        ),
+        ("1.2",),
+        mistakes={"1.2": "T-for-t"},
+    ),
+    Mutant(
+        "cubic-decreasing-powers",
+        "ex1",
+        "cubic_coeffs returns decreasing powers, np.polyval's order",
+        (("return np.linalg.solve(M, b)\n", "return np.linalg.solve(M, b)[::-1]\n"),),
+        ("1.2",),
+        mistakes={"1.2": "decreasing-powers"},
+    ),
+    Mutant(
+        "omega-opposite-sign",
+        "ex2",
+        "turn rate clockwise positive",
+        (("omega = (xd * ydd - yd * xdd) / V2", "omega = (yd * xdd - xd * ydd) / V2"),),
+        ("2.1",),
+        mistakes={"2.1": "omega-sign"},
+    ),
+    Mutant(
+        "omega-over-V",
+        "ex2",
+        "turn rate divided by V instead of V^2",
+        (("/ V2  # cross", "/ V  # cross"),),
+        ("2.1",),
+        mistakes={"2.1": "omega-over-V"},
+    ),
+    Mutant(
+        "homework-headings-in-degrees",
+        "ex2",
+        "the homework headings typed in degrees and passed to cos and sin",
+        (
+            (
+                'xf, yf, thf, Vf = numbers["goal"]\n',
+                'xf, yf, thf, Vf = numbers["goal"]\n'
+                "th0, thf = np.degrees(th0), np.degrees(thf)  # -90, as typed\n",
+            ),
+        ),
+        ("2.2",),
+        mistakes={"2.2": "degrees-in-trig"},
+    ),
+    Mutant(
+        "homework-cos-sin-swapped",
+        "ex2",
+        "the homework poses converted with cos and sin swapped",
+        (
+            (
+                "ax_hw = cubic_coeffs(x0, V0 * np.cos(th0), xf, Vf * np.cos(thf), T)",
+                "ax_hw = cubic_coeffs(x0, V0 * np.sin(th0), xf, Vf * np.sin(thf), T)",
+            ),
+            (
+                "ay_hw = cubic_coeffs(y0, V0 * np.sin(th0), yf, Vf * np.sin(thf), T)",
+                "ay_hw = cubic_coeffs(y0, V0 * np.cos(th0), yf, Vf * np.cos(thf), T)",
+            ),
+        ),
+        ("2.2",),
+        mistakes={"2.2": "cos-sin-swapped"},
+    ),
+    Mutant(
+        "pipeline-radians-again",
+        "ex2",
+        "the pipeline 'converts' headings that are already in radians",
+        (
+            (
+                "    xf, yf, thf, Vf = goal\n",
+                "    xf, yf, thf, Vf = goal\n    th0, thf = np.radians(th0), np.radians(thf)\n",
+            ),
+        ),
+        ("2.3",),
+        mistakes={"2.3": "degrees-in-trig"},
+    ),
+    Mutant(
+        "stretch-from-speed-limit-alone",
+        "ex3",
+        "stretch chosen from the speed limit alone, for numbers where the turn rate binds",
+        (
+            (
+                "k_hw = max(1.0, V.max() / V_MAX, np.abs(omega).max() / OMEGA_MAX)",
+                "k_hw = max(1.0, V.max() / V_MAX)",
+            ),
+        ),
+        ("3.3",),
+        mistakes={"3.3": "speed-alone"},
+        student_id=turn_rate_binds_id(),
+    ),
+    Mutant(
+        "peak-speed-over-k-squared",
+        "ex3",
+        "the stretched peak speed divided by k^2",
+        (("V_peak_new = V.max() / k_hw  #", "V_peak_new = V.max() / k_hw**2  #"),),
+        ("3.3",),
+        mistakes={"3.3": "velocity-k2"},
+    ),
+    Mutant(
+        "peak-acceleration-over-k",
+        "ex3",
+        "the stretched peak acceleration divided by k",
+        (("A_peak_new = A.max() / k_hw**2", "A_peak_new = A.max() / k_hw"),),
+        ("3.3",),
+        mistakes={"3.3": "acceleration-k"},
+    ),
+]
+
 # --- Wrong in one named way: each loses points in exactly the questions listed. -------------
 
 WRONG = [
@@ -86,8 +263,9 @@ WRONG = [
         "hand-a2-a3-swapped",
         "ex1",
         "by-hand coefficients a2 and a3 swapped",
-        (("a_hand = [1.0, -1.0, 2.5, -0.5]", "a_hand = [1.0, -1.0, -0.5, 2.5]"),),
+        (("a_hand = [x0, xdot0, a2, a3]", "a_hand = [x0, xdot0, a3, a2]"),),
         ("1.1",),
+        mistakes={"1.1": "a2-a3-swapped"},
     ),
     Mutant(
         "cubic-a2-a3-swapped",
@@ -95,6 +273,7 @@ WRONG = [
         "cubic_coeffs returns a2 and a3 in swapped places",
         (("return np.linalg.solve(M, b)\n", "return np.linalg.solve(M, b)[[0, 1, 3, 2]]\n"),),
         ("1.2",),
+        mistakes={"1.2": "a2-a3-swapped"},
     ),
     Mutant(
         "quintic-velocity-row-without-factors",
@@ -102,6 +281,7 @@ WRONG = [
         "quintic velocity rows built without the factors 2, 3, 4, 5",
         (("[0.0, 1.0, 2 * t, 3 * t**2, 4 * t**3, 5 * t**4]", "[0.0, 1.0, t, t**2, t**3, t**4]"),),
         ("1.3",),
+        mistakes={"1.3": "velocity-factors"},
     ),
     Mutant(
         "atan-instead-of-atan2",
@@ -109,6 +289,7 @@ WRONG = [
         "heading from arctan(yd / xd): the quadrant is lost",
         (("theta = np.arctan2(yd, xd)", "theta = np.arctan(yd / xd)"),),
         ("2.1",),
+        mistakes={"2.1": "atan"},
     ),
     Mutant(
         "theta-mid-in-degrees",
@@ -121,6 +302,7 @@ WRONG = [
             ),
         ),
         ("2.2",),
+        mistakes={"2.2": "degrees-answer"},
     ),
     Mutant(
         "pipeline-cos-sin-swapped",
@@ -137,6 +319,7 @@ WRONG = [
             ),
         ),
         ("2.3",),
+        mistakes={"2.3": "cos-sin-swapped"},
     ),
     Mutant(
         "peak-speed-without-abs",
@@ -144,6 +327,7 @@ WRONG = [
         "peak speed negative for a backward move",
         (("return 1.5 * abs(xf - x0) / T", "return 1.5 * (xf - x0) / T"),),
         ("3.1",),
+        mistakes={"3.1": "speed-sign"},
     ),
     Mutant(
         "stretch-from-turn-rate-alone",
@@ -156,6 +340,7 @@ WRONG = [
             ),
         ),
         ("3.3",),
+        mistakes={"3.3": "turn-alone"},
     ),
     Mutant(
         "retime-multiplies",
@@ -163,7 +348,9 @@ WRONG = [
         "retime multiplies a_i by k**i instead of dividing",
         (("return c / float(k) ** np.arange(len(c))", "return c * float(k) ** np.arange(len(c))"),),
         ("3.4",),
+        mistakes={"3.4": "retime-multiplies"},
     ),
+    *MISCONCEPTIONS,
 ]
 
 
@@ -202,7 +389,7 @@ BROKEN = {
         "ex1",
         "a string, a wrong shape and NaN",
         (
-            ("a_hand = [1.0, -1.0, 2.5, -0.5]", 'a_hand = "1, -1, 2.5, -0.5"'),
+            ("a_hand = [x0, xdot0, a2, a3]", 'a_hand = "1, -1, 2.5, -0.5"'),
             ("return np.linalg.solve(M, b)\n", "return np.linalg.solve(M, b)[:3]\n"),
             ("return np.linalg.solve(np.array(rows), b)", "return np.full(6, np.nan)"),
         ),

@@ -1,0 +1,48 @@
+"""Each submission graded once per test session, shared by the test modules that look at it.
+
+Every grading starts a kernel (seconds), and several modules look at the same gradings, so they
+are cached here by name: ``solution:ex1``, ``exercise:ex2``, ``mutant:<name>``. Pictures go into a
+folder per submission, as beside a ``results.json``.
+"""
+
+from __future__ import annotations
+
+import atexit
+import shutil
+import tempfile
+from functools import cache
+from pathlib import Path
+
+from autograder.grade import Limits, grade_file
+
+from .mutants import BROKEN, FILES, WRONG, write
+
+ROOT = Path(__file__).resolve().parents[2]
+FOLDER = Path(tempfile.mkdtemp(prefix="trajgen-submissions-"))
+atexit.register(shutil.rmtree, FOLDER, ignore_errors=True)
+
+MUTANTS = {m.name: m for m in WRONG} | BROKEN
+# Short limits where a submission provokes them; the defaults (30 s per cell) only slow tests.
+LOOP_LIMITS = Limits(cell=1.0, case=0.3, probe=1.5)
+
+
+def path(name: str) -> Path:
+    kind, _, key = name.partition(":")
+    if kind == "solution":
+        return ROOT / "solutions" / FILES[key]
+    if kind == "exercise":
+        return ROOT / "exercises" / FILES[key]
+    return write(MUTANTS[key], FOLDER / "notebooks")
+
+
+def pictures(name: str) -> Path:
+    """Where the pictures of submission ``name`` are written."""
+    return FOLDER / "pictures" / name.replace(":", "-")
+
+
+@cache
+def graded(name: str):
+    """``(path, GradeResult)`` of the submission ``name``, graded once."""
+    p = path(name)
+    limits = LOOP_LIMITS if name == "mutant:infinite-loops" else None
+    return p, grade_file(p, limits=limits, pictures=pictures(name))
