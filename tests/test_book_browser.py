@@ -137,7 +137,9 @@ def _snapshot(built: Path, build: dict, tmp_path_factory) -> Path:
     return copy
 
 
-@pytest.fixture(scope="session")
+# Module scope: Playwright's sync API keeps an asyncio loop marked running while it is open,
+# which later tests (and the figures' Throttle) would take for a kernel's event loop.
+@pytest.fixture(scope="module")
 def browser(tmp_path_factory):
     if not Path(CHROMIUM).exists():
         pytest.fail(
@@ -148,7 +150,7 @@ def browser(tmp_path_factory):
         yield context, blocker
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def served(site):
     with serve(site) as base:
         yield base

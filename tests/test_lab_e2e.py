@@ -95,7 +95,9 @@ def _interrupt(signum, _frame):
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-@pytest.fixture(scope="session")
+# Module scope: Playwright's sync API keeps an asyncio loop marked running while it is open,
+# which later tests (and the figures' Throttle) would take for a kernel's event loop.
+@pytest.fixture(scope="module")
 def lab(request) -> Lab:
     if not CHROMIUM.exists():
         pytest.fail(f"{CHROMIUM} is missing: run `bash scripts/ensure-chromium`")
