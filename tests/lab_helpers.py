@@ -172,18 +172,17 @@ class LabServer:
     def start(self) -> LabServer:
         env = self.environment()
         self.write_settings(Path(env["JUPYTERLAB_SETTINGS_DIR"]))
-        log = open(self.log_path, "wb")  # noqa: SIM115 (kept open for the server's lifetime)
-        self.proc = subprocess.Popen(
-            self.command(),
-            cwd=self.notebook_dir,
-            env=env,
-            stdin=subprocess.DEVNULL,
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,  # its own process group, so stop() can end all of it
-            preexec_fn=_exit_with_parent,
-        )
-        log.close()
+        with open(self.log_path, "wb") as log:  # the server keeps its own descriptor
+            self.proc = subprocess.Popen(
+                self.command(),
+                cwd=self.notebook_dir,
+                env=env,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,  # its own process group, so stop() can end all of it
+                preexec_fn=_exit_with_parent,
+            )
         deadline = time.monotonic() + SERVER_START_S
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
