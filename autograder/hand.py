@@ -83,7 +83,8 @@ def _derivatives(a, t):
     return P.polyval(t, P.polyder(a)), P.polyval(t, P.polyder(a, 2))
 
 
-def _ex2_mid(ax, ay, t):
+def _flat_derivatives(ax, ay, t):
+    """xd, yd, xdd, ydd of the flat trajectory (ax, ay) at t."""
     (xd, xdd), (yd, ydd) = _derivatives(ax, t), _derivatives(ay, t)
     return xd, yd, xdd, ydd
 
@@ -91,7 +92,7 @@ def _ex2_mid(ax, ay, t):
 def _ex2(n: dict, mistake: str | None):
     trig = {"cos-sin-swapped": "swapped", "degrees-in-trig": "degrees"}.get(mistake, "right")
     ax, ay = _ex2_coeffs(n, trig)
-    xd, yd, xdd, ydd = _ex2_mid(ax, ay, n["t_mid"])
+    xd, yd, xdd, ydd = _flat_derivatives(ax, ay, n["t_mid"])
     theta, V, omega = (float(v) for v in flat_map(xd, yd, xdd, ydd))
     out = {"ax_hw": ax, "ay_hw": ay, "V_mid": V, "theta_mid": theta, "omega_mid": omega}
     if mistake in (None, "cos-sin-swapped", "degrees-in-trig"):
@@ -115,7 +116,7 @@ def _ex2(n: dict, mistake: str | None):
 def ex2_min_speed(n: dict) -> float:
     ax, ay = _ex2_coeffs(n)
     t = np.linspace(0.0, n["T"], 201)
-    xd, yd, _, _ = _ex2_mid(ax, ay, t)
+    xd, yd, _, _ = _flat_derivatives(ax, ay, t)
     return float(np.hypot(xd, yd).min())
 
 
@@ -134,7 +135,7 @@ def ex3_peaks(n: dict, samples: int = N_SAMPLES) -> dict:
 def _peaks(goal, T, samples):
     ax, ay = ex3_trajectory({"goal": goal, "T": T})
     t = np.linspace(0.0, T, samples)
-    xd, yd, xdd, ydd = _ex2_mid(ax, ay, t)
+    xd, yd, xdd, ydd = _flat_derivatives(ax, ay, t)
     _, V, omega = flat_map(xd, yd, xdd, ydd)
     return (
         ("V", float(V.max())),

@@ -230,10 +230,16 @@ def _flat_wrong(kind: str):
 
 FLAT_MISTAKES = tuple(Mistake(k, _flat_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V"))
 
-#: Headings a boundary conversion may use instead of the given one.
-SWAPPED = lambda th: math.pi / 2 - th  # noqa: E731 - cos(pi/2 - th) = sin(th)
-IN_DEGREES = math.degrees  # -pi/2 typed as -90, then passed to cos and sin
-TO_RADIANS_AGAIN = math.radians  # a heading in radians "converted" once more
+# Headings a boundary conversion may use in place of the given one.
+
+
+def swapped(th):
+    """The heading that swaps cos and sin: cos(pi/2 - th) = sin(th)."""
+    return math.pi / 2 - th
+
+
+in_degrees = math.degrees  # -pi/2 typed as -90, then passed to cos and sin
+radians_again = math.radians  # a heading already in radians "converted" once more
 
 
 def _pipeline_wrong(kind: str, heading=None):
@@ -258,9 +264,9 @@ def _pipeline_wrong(kind: str, heading=None):
 
 
 PIPELINE_MISTAKES = (
-    Mistake("cos-sin-swapped", _pipeline_wrong("", SWAPPED)),
-    Mistake("degrees-in-trig", _pipeline_wrong("", IN_DEGREES)),
-    Mistake("degrees-in-trig", _pipeline_wrong("", TO_RADIANS_AGAIN)),
+    Mistake("cos-sin-swapped", _pipeline_wrong("", swapped)),
+    Mistake("degrees-in-trig", _pipeline_wrong("", in_degrees)),
+    Mistake("degrees-in-trig", _pipeline_wrong("", radians_again)),
     *(Mistake(k, _pipeline_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V")),
 )
 
@@ -280,9 +286,9 @@ def _homework_values(n, heading=None):
 def _homework_wrong(kind: str):
     def wrong(n):
         if kind == "cos-sin-swapped":
-            return _homework_values(n, SWAPPED)
+            return _homework_values(n, swapped)
         if kind == "degrees-in-trig":
-            return _homework_values(n, IN_DEGREES)
+            return _homework_values(n, in_degrees)
         out = _homework_values(n)
         if kind == "decreasing-powers":
             out["ax_hw"], out["ay_hw"] = out["ax_hw"][::-1], out["ay_hw"][::-1]
