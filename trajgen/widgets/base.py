@@ -199,7 +199,10 @@ class InteractiveFigure:
         self.frame = self.model(**self.params)
         self.fig = new_figure(*self.size)
         self.build(self.frame)
-        self.image = W.Image(format="png", layout=W.Layout(max_width="100%", height="auto"))
+        # flex-start: the VBox would otherwise stretch the PNG past its pixel width (blurry)
+        self.image = W.Image(
+            format="png", layout=W.Layout(max_width="100%", height="auto", align_self="flex-start")
+        )
         self.readout = W.HTML()
         self.throttle = Throttle(self.redraw)
         self.redraw()
