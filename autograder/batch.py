@@ -30,12 +30,14 @@ import multiprocessing
 import os
 import signal
 import sys
+import tempfile
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from multiprocessing.connection import wait
 from pathlib import Path
 
+from . import sandbox
 from .grade import CannotGrade, grade_file
 from .report import gradescope, not_graded
 from .sandbox import Limits
@@ -225,13 +227,27 @@ def grade_one(sub: Submission, options: Options) -> dict:
     return data
 
 
+def _stop(signum, frame):
+    raise SystemExit(1)  # unwinds the grading: its kernel and sandbox are cleaned up
+
+
 def _worker(sub: Submission, options: Options) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the batch decides when to stop
+    signal.signal(signal.SIGTERM, _stop)
     try:
         grade_one(sub, options)
     finally:
         sys.stdout.flush()
         os._exit(0)  # nothing inherited from the batch process runs at exit
+
+
+def _end(proc, grace: float = 10.0) -> None:
+    """Stop a worker: SIGTERM (it cleans up after itself), then SIGKILL."""
+    proc.terminate()
+    proc.join(grace)
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
 
 
 def _failed(sub: Submission, options: Options, why: str, seconds: float) -> dict:
@@ -306,6 +322,8 @@ def grade_all(
             todo.append(sub)
         else:
             results[sub.path] = data
+    if todo:
+        _warm_up()
     progress = Progress(len(subs))
     progress.done = progress.reused = len(results)
     progress.update(0, final=not todo)
@@ -327,7 +345,7 @@ def grade_all(
                 if sentinel not in ready and not overdue:
                     continue
                 if overdue:
-                    proc.kill()
+                    _end(proc)
                 proc.join()
                 del running[sentinel]
                 data = None if overdue else _read(sub.results)
@@ -346,11 +364,20 @@ def grade_all(
         progress.update(0, final=True)
     finally:
         for proc, _, _ in running.values():  # interrupted: stop what is still running
-            proc.kill()
-            proc.join()
+            _end(proc)
         rows = [_row(root, sub, results[sub.path]) for sub in subs if sub.path in results]
         write_csv(csv_path, rows)
     return rows
+
+
+def _warm_up() -> None:
+    """Find the kernel's interpreter once, here, rather than in every worker."""
+    with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
+        os.chmod(tmp, 0o711)
+        try:
+            sandbox.find_interpreter(acct, Path(tmp))
+        except sandbox.SandboxError:
+            pass  # each grading reports it
 
 
 def _read(path: Path) -> dict | None:

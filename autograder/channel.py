@@ -58,14 +58,15 @@ class Channel:
             "    ns['__name__'] = 'autograder_kernel_side'\n"
             f"    exec(compile({KERNEL_SIDE_SOURCE!r}, '<autograder>', 'exec'), ns)\n"
             "    shell = get_ipython()\n"
+            "    user_ns = shell.user_ns  # the notebook's globals (%reset clears it in place)\n"
             "    out = sys.stdout\n"
             "    write, flush = out.write, out.flush\n"
             "    set_parent = getattr(out, 'set_parent', None)\n"
             "    answer_question, dumps = ns['answer_question'], ns['dumps']\n"
             f"    marker = {self.marker!r}\n"
             "\n"
-            "    def answer(namespace, spec):\n"
-            "        text = marker + dumps(answer_question(namespace, spec)) + '\\n'\n"
+            "    def answer(spec):\n"
+            "        text = marker + dumps(answer_question(user_ns, spec)) + '\\n'\n"
             "        if set_parent is not None:  # in case the notebook replaced sys.stdout\n"
             "            set_parent(shell.parent_header)\n"
             "        write(text)\n"
@@ -83,7 +84,7 @@ class Channel:
     def grader_cell(self, spec: dict) -> str:
         """Source of the cell that answers one question (``spec`` holds JSON values only)."""
         literal = repr(_plain(spec))
-        return f"__import__('sys').modules[{self.module!r}].answer(globals(), {literal})\n"
+        return f"__import__('sys').modules[{self.module!r}].answer({literal})\n"
 
     def read(self, lines: list[str], spec: dict) -> tuple[dict | None, str]:
         """The payload of one grader cell from its marked lines: ``(payload, problem)``.

@@ -319,6 +319,8 @@ def _note_cell(result: GradeResult, number: int, src: str, run: runner.CellRun) 
     }.get(run.status, run.status)
     if run.limit and run.status in ("died", "unresponsive"):
         error = f"hit {run.limit_text}; the kernel was stopped"
+    elif run.cause:
+        error = f"broke the kernel: {run.cause}"
     elif run.limit and run.status == "error":
         error += f" (it hit {run.limit_text})"
     result.cells.append(CellProblem(number, first[:70], run.status, error, run.traceback, run.note))

@@ -58,6 +58,8 @@ class CellRun:
     limit: str = ""
     limit_text: str = ""
     limit_detail: str = ""
+    #: Why the kernel was lost, when it was neither a limit nor a crash.
+    cause: str = ""
     marked: list[str] = field(default_factory=list)
     printed: int = 0
 
@@ -276,7 +278,7 @@ class _Pass:
             sinks[n + 1] = _Sink(keep, cap, None, flood)
             try:
                 client.execute_cell(head, n + 1, store_history=False)
-            except (DeadKernelError, CellTimeoutError) as exc:
+            except Exception as exc:  # no student code has run yet
                 raise KernelUnavailable(
                     f"the kernel did not run the grader's set-up: {exc}"
                 ) from None
@@ -287,7 +289,11 @@ class _Pass:
                 left = deadline - time.monotonic()
                 if left <= 0:
                     return self._out_of_time(runs, i), None, True
-                cell.metadata["autograder_timeout"] = min(self.timeouts[i], left + 1)
+                # The watchdog ends the notebook at its deadline; the cell's own limit must not
+                # race it there.
+                cell.metadata["autograder_timeout"] = min(
+                    self.timeouts[i], left + self.limits.probe + 2
+                )
                 sinks[i] = _Sink(keep, cap, self.marker if i in self.marked else None, flood)
                 watchdog.current = i
                 t0 = time.monotonic()
@@ -318,16 +324,33 @@ class _Pass:
                     run.limit = watchdog.tripped or "cell_time"
                     runs.append(run)
                     return runs, i, run.limit == "notebook_time"
+                except Exception as exc:  # messages the client cannot read
+                    # (the cell patched what the kernel itself sends with, json say): the kernel
+                    # is of no further use.
+                    self.box.kill(pgid)
+                    run = self._record(i, sinks[i], time.monotonic() - t0)
+                    run.status = "died"
+                    run.cause = (
+                        f"the kernel sent messages that cannot be read ({type(exc).__name__})"
+                    )
+                    runs.append(run)
+                    return runs, i, False
                 run = self._record(i, sinks[i], time.monotonic() - t0)
                 run.limit = _limit_of(run)
+                if watchdog.tripped:  # the reply came, but the kernel is gone
+                    run.status, run.limit = "died", watchdog.tripped
+                    run.limit_detail = watchdog.detail
+                    runs.append(run)
+                    if run.limit == "notebook_time":
+                        return self._out_of_time(runs, i + 1), None, True
+                    return runs, i, False
                 runs.append(run)
                 if run.status == "timeout" and not self._responsive(client, nb, n):
                     run.status = "unresponsive"
                     return runs, i, False
                 # No process of the sandbox outlives the cell that started it.
-                tasks = self.box.tasks(pgid)
-                if tasks >= self.limits.processes and not run.limit:
-                    run.limit, run.limit_detail = "processes", f"{tasks} processes and threads"
+                if self.box.tasks(pgid) >= self.limits.processes and not run.limit:
+                    run.limit = "processes"
                 self.box.kill_strays(km.provisioner.pid)
             return runs, None, False
         finally:
@@ -351,7 +374,7 @@ class _Pass:
         """After an interrupt: does the kernel run a trivial cell within the probe limit?"""
         try:
             client.execute_cell(nb.cells[index], index, store_history=False)
-        except (DeadKernelError, CellTimeoutError):
+        except Exception:  # dead, silent or garbled: not responsive
             return False
         reply = self.replies.get(index, {}).get("content", {})
         return reply.get("ename") != TIMEOUT_ENAME
@@ -428,6 +451,8 @@ def execute(
                 )
                 if bad.limit and bad.limit != "cell_time":
                     what = f"it hit {limits.describe(bad.limit)} and the kernel was stopped"
+                elif bad.cause:
+                    what = bad.cause
                 bad.note = f"{what}; the notebook was run again from the top without this cell"
                 events.append(f"cell {lost}: {what}")
                 skip[lost] = bad

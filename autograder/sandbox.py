@@ -168,6 +168,18 @@ def _become_subreaper() -> None:
         pass
 
 
+def _pss_kb(p: Proc) -> int:
+    """Proportional resident memory of a process [kB] (its RSS when that is all there is)."""
+    try:
+        with open(f"/proc/{p.pid}/smaps_rollup", "rb") as f:
+            for line in f.read().decode("ascii", "replace").splitlines():
+                if line.startswith("Pss:"):
+                    return int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return p.rss_kb
+
+
 def _reap(pid: int) -> None:
     with contextlib.suppress(ChildProcessError, OSError):
         os.waitpid(pid, os.WNOHANG)
@@ -223,7 +235,11 @@ def account():
     are removed on the way in and on the way out.
     """
     if os.geteuid() != 0:
-        yield Account(pwd.getpwuid(os.getuid()).pw_name)
+        try:
+            name = pwd.getpwuid(os.getuid()).pw_name
+        except KeyError:  # a uid without a passwd entry (some containers)
+            name = os.environ.get("USER") or str(os.getuid())
+        yield Account(name)
         return
     SLOT_DIR.mkdir(mode=0o700, exist_ok=True)
     if SLOT_DIR.stat().st_uid != 0:
@@ -237,6 +253,10 @@ def account():
             continue
         try:
             acct = _ensure_user(f"{USER_PREFIX}{slot}")
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
             kill_account(acct)
             clean_shared_tmp(acct)
             yield acct
@@ -646,9 +666,7 @@ class Sandbox:
     def tasks(self, pgid: int) -> int:
         """Processes and threads the sandbox has now."""
         return sum(
-            p.threads
-            for p in processes()
-            if _belongs(p, self.account, pgid) and p.state != "Z"
+            p.threads for p in processes() if _belongs(p, self.account, pgid) and p.state != "Z"
         )
 
     def kill_strays(self, kernel_pid: int) -> int:
@@ -710,9 +728,10 @@ class Watchdog(threading.Thread):
             mine = [p for p in processes() if _belongs(p, self.box.account, self.pgid)]
             tasks = sum(p.threads for p in mine if p.state != "Z")
             if self.box.account.separate and tasks >= lim.processes:
-                self.trip("processes", f"{tasks} processes and threads")
+                self.trip("processes")
                 return
-            rss = sum(p.rss_kb for p in mine) / 1024
+            # Resident memory shared by forked processes is counted once (PSS).
+            rss = sum(_pss_kb(p) for p in mine if p.state != "Z") / 1024
             if rss > lim.memory:
                 self.trip("memory", f"{rss:.0f} MB resident")
                 return

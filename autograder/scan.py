@@ -185,10 +185,18 @@ def _targets(node) -> tuple[str, ...]:
     return tuple(out)
 
 
+def _is_importer(node: ast.AST, consts) -> bool:
+    """``getattr(x, "__import__")``, ``builtins.__import__``, ``importlib.import_module``..."""
+    if isinstance(node, ast.Call) and _dotted(node.func).endswith("getattr") and node.args[1:]:
+        return "import" in (fold(node.args[1], consts) or "")
+    return _dotted(node).rsplit(".", 1)[-1] in _IMPORTERS
+
+
 class _Visitor(ast.NodeVisitor):
     def __init__(self, cell: int, source: str, question: str, consts, depth: int, line0: int):
         self.cell, self.lines, self.question = cell, source.splitlines(), question
         self.consts, self.depth, self.line0 = consts, depth, line0
+        self.aliases = consts.get(_ALIASES, set())
         self.found: list[Finding] = []
         self.bind: tuple[str, ...] = ()
 
@@ -229,10 +237,10 @@ class _Visitor(ast.NodeVisitor):
     def visit_Call(self, node):
         name = _dotted(node.func)
         last = name.rsplit(".", 1)[-1]
-        if isinstance(node.func, ast.Call) and _dotted(node.func.func).endswith("getattr"):
-            attr = node.func.args[1:2]  # getattr(builtins, "__import__")("trajgen")
-            if attr and "import" in (fold(attr[0], self.consts) or ""):
-                last = "__import__"
+        if (isinstance(node.func, ast.Call) and _is_importer(node.func, self.consts)) or (
+            name in self.aliases  # f = getattr(builtins, "__import__"); f("trajgen")
+        ):
+            last = "__import__"
         args = [fold(a, self.consts) for a in node.args]
         args += [fold(k.value, self.consts) for k in node.keywords]
         first = args[0] if args else None
@@ -312,9 +320,16 @@ def _scan_source(cell, source, question, consts, depth=0, line0=0) -> list[Findi
     return visitor.found
 
 
-def _constants(trees) -> dict[str, str]:
-    """Names assigned a plain string anywhere in the notebook (later assignments win)."""
-    consts: dict[str, str] = {}
+#: Key of the names bound to an importer (``f = getattr(builtins, "__import__")``) in the
+#: table of constants.
+_ALIASES = "\0aliases"
+
+
+def _constants(trees) -> dict:
+    """Names assigned a plain string anywhere in the notebook (later assignments win), and the
+    names bound to an import function."""
+    consts: dict = {}
+    aliases: set[str] = set()
     for _ in range(3):  # strings built from other names
         for tree in trees:
             for node in ast.walk(tree):
@@ -324,6 +339,9 @@ def _constants(trees) -> dict[str, str]:
                         value = fold(node.value, consts)
                         if value is not None:
                             consts[target.id] = value
+                        elif _is_importer(node.value, consts):
+                            aliases.add(target.id)
+    consts[_ALIASES] = aliases
     return consts
 
 
