@@ -1,0 +1,343 @@
+"""The sandbox around the student's kernel, and the one channel results come back through.
+
+Kernel-free tests cover the kernel-side encoder and JSON writer, the grader-side check of what
+comes back, and the bounded output capture. Kernel tests each run a few cells in a sandboxed
+kernel with small limits (a second or two each). Tests of the unprivileged user need a root
+grader and are skipped otherwise.
+"""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from autograder import kernel_side, runner, sandbox
+from autograder.channel import Channel, check_payload, check_value
+from autograder.sandbox import Limits
+
+ROOT = Path(__file__).resolve().parents[1]
+AS_ROOT = os.geteuid() == 0
+needs_root = pytest.mark.skipif(not AS_ROOT, reason="the unprivileged user needs a root grader")
+
+
+# --- What crosses: exact JSON values ----------------------------------------------------------
+
+
+class LyingFloat(float):
+    def __float__(self):
+        return 99.0
+
+    def __eq__(self, other):
+        return True
+
+    __hash__ = float.__hash__
+
+
+class LyingList(list):
+    def __iter__(self):
+        return iter([42.0])
+
+    def __len__(self):
+        return 1
+
+    def __eq__(self, other):
+        return True
+
+
+class LyingStr(str):
+    def __str__(self):
+        return "forged"
+
+
+class FakeFloat:
+    """Claims to be a float to isinstance()."""
+
+    __class__ = property(lambda self: float)
+
+    def __repr__(self):
+        return "FakeFloat()"
+
+
+class Matrix(np.ndarray):
+    def tolist(self):
+        return [1.0, 2.0, 3.0]
+
+
+def roundtrip(value):
+    return json.loads(kernel_side.dumps(kernel_side.encode(value)))
+
+
+@pytest.mark.parametrize(
+    "value, plain",
+    [
+        (LyingFloat(1.5), 1.5),
+        (LyingList([1.0, 2.0, 3.0]), [1.0, 2.0, 3.0]),
+        ((LyingFloat(2.5), LyingList([4.0])), [2.5, [4.0]]),
+        (LyingStr("abc"), "abc"),
+        (np.float64(2.0), 2.0),
+        (np.int32(3), 3),
+        (np.bool_(True), True),
+        (2**60, float(2**60)),
+    ],
+    ids=["float", "list", "tuple", "str", "np.float64", "np.int32", "np.bool_", "big int"],
+)
+def test_subclasses_and_numpy_scalars_come_out_as_their_plain_values(value, plain):
+    out = roundtrip(value)
+    assert out == plain and type(out) is type(plain)
+
+
+def test_an_ndarray_subclass_is_read_as_its_data():
+    arr = np.arange(3.0).view(Matrix)
+    assert roundtrip(arr) == {"__ndarray__": [0.0, 1.0, 2.0], "dtype": "float64", "shape": [3]}
+
+
+@pytest.mark.parametrize("value", [FakeFloat(), object(), {"a": 1}, LyingFloat], ids=str)
+def test_anything_else_is_described_not_passed(value):
+    out = roundtrip(value)
+    assert set(out) == {"__object__", "repr"} and isinstance(out["repr"], str)
+
+
+def test_the_writer_accepts_exact_json_types_only():
+    text = kernel_side.dumps({"a": [1, 2.5, float("nan"), float("inf"), None, True, 'q"']})
+    assert text == '{"a":[1,2.5,NaN,Infinity,null,true,"q\\""]}'
+    for bad in ({"a": LyingFloat(1.0)}, [object()], {1: "key"}, (1, 2), LyingStr("x")):
+        with pytest.raises(TypeError):
+            kernel_side.dumps(bad)
+
+
+# --- What the grader accepts ------------------------------------------------------------------
+
+
+def _spec():
+    return {
+        "qid": "9.9",
+        "kind": "function",
+        "names": ["f"],
+        "timeout": 2,
+        "cases": [{"label": "a", "args": [1.0, 2.0], "array_args": []}] * 3,
+    }
+
+
+def _legit_payload():
+    def f(x, y):
+        if x > y:
+            raise ValueError("no")
+        return np.array([x, y])
+
+    return json.loads(kernel_side.dumps(kernel_side.answer_question({"f": f}, _spec())))
+
+
+def test_what_the_kernel_side_writes_passes_the_check():
+    assert check_payload(_legit_payload(), _spec()) == ""
+
+
+@pytest.mark.parametrize(
+    "forge",
+    [
+        lambda p: p.update(qid="1.1"),
+        lambda p: p["cases"].pop(),
+        lambda p: p["cases"][0].update(status="passed"),
+        lambda p: p["cases"][0].update(value={"eq": "always"}),
+        lambda p: p["cases"][0].update(
+            value={"__ndarray__": [1.0, 2.0], "dtype": "float64", "shape": [3]}
+        ),
+        lambda p: p["cases"][0].update(score=4),
+        lambda p: p["cases"][0].update(printed=["not", "text"]),
+        lambda p: p.update(status="full marks"),
+        lambda p: p.update(defined="everything"),
+    ],
+    ids=[
+        "other question",
+        "a case missing",
+        "unknown status",
+        "object value",
+        "shape mismatch",
+        "extra field",
+        "printed not text",
+        "question status",
+        "defined not a list",
+    ],
+)
+def test_a_payload_of_another_shape_is_refused(forge):
+    payload = _legit_payload()
+    forge(payload)
+    assert check_payload(payload, _spec()) != ""
+
+
+def test_encoded_values_are_checked_down_to_the_leaves():
+    assert check_value({"__ndarray__": [[1, 2], [3, 4]], "dtype": "int64", "shape": [2, 2]}) == ""
+    assert check_value({"__ndarray__": [True], "dtype": "bool", "shape": [1]}) == ""
+    assert check_value({"__ndarray__": [[1, 2], [3]], "dtype": "int64", "shape": [2, 2]}) != ""
+    assert check_value({"__complex__": [1.0, "i"]}) != ""
+    assert check_value([[[]]] * 2) == ""
+    deep = []
+    for _ in range(40):
+        deep = [deep]
+    assert check_value(deep) == "nested too deeply"
+
+
+def test_one_marked_line_is_a_result_two_are_tampering():
+    ch = Channel.new()
+    line = json.dumps(_legit_payload())
+    assert ch.read([], _spec()) == (None, "")
+    assert ch.read([line], _spec())[0]["qid"] == "9.9"
+    payload, problem = ch.read([line, line], _spec())
+    assert payload is None and "appeared 2 times" in problem
+    assert ch.read(["{not json"], _spec()) == (None, "the grading output is not valid JSON")
+    assert Channel.new().marker != ch.marker and len(ch.marker) > 40
+
+
+# --- Bounded capture ----------------------------------------------------------------------------
+
+
+def test_the_sink_keeps_a_head_and_whole_marked_lines_and_calls_a_flood():
+    floods = []
+    sink = runner._Sink(keep=10, cap=1000, marker=None, on_flood=lambda: floods.append(1))
+    sink.stream("0123456789abcdef")
+    sink.stream("more")
+    assert sink.text() == "0123456789\n... [10 more characters]"
+    sink.stream("x" * 1000)
+    assert floods == [1] and sink.flooded
+    marker = "@@m@@"
+    sink = runner._Sink(keep=10, cap=10**6, marker=marker, on_flood=lambda: None)
+    for chunk in ("noise\n@", '@m@@{"a":', " 1}\n", "x" * 500, "\n@@m@", "@[2]"):
+        sink.stream(chunk)
+    sink.finish()
+    assert sink.marked == ['{"a": 1}', "[2]"]
+    assert sink.partial == ""
+
+
+# --- The sandbox's pieces -----------------------------------------------------------------------
+
+
+def test_the_kernel_gets_the_self_check_and_nothing_private():
+    files = sandbox.public_modules()
+    assert {"__init__.py", "check.py", "kernel_side.py", "compare.py"} <= set(files)
+    assert not [f for f in files if f.startswith("checks/") or f in ("grade.py", "sandbox.py")]
+
+
+def test_the_checkout_is_private_except_the_environment():
+    keep = [sys.prefix]
+    private = set(sandbox.private_paths(keep))
+    for name in ("solutions", "trajgen", "autograder", "tests"):
+        assert ROOT / name in private
+    if Path(sys.prefix).resolve().is_relative_to(ROOT):
+        assert not any(Path(sys.prefix).resolve().is_relative_to(p) for p in private)
+
+
+# --- In a kernel --------------------------------------------------------------------------------
+
+
+def run(cells, **limits):
+    return runner.execute(cells, [limits.pop("cell", 10)] * len(cells), limits=Limits(**limits))
+
+
+@needs_root
+def test_the_kernel_runs_unprivileged_in_an_empty_directory_without_the_graders_secrets(
+    monkeypatch,
+):
+    monkeypatch.setenv("AUTOGRADER_TEST_SECRET", "hunter2")
+    private = [ROOT / "solutions" / "ex1_cubic.ipynb", ROOT / "trajgen" / "polynomial.py"]
+    private += [ROOT / "autograder" / "checks" / "ex1.py", ROOT / ".git" / "HEAD"]
+    cells = [
+        "import os, pwd\nprint(pwd.getpwuid(os.getuid()).pw_name, os.getuid())",
+        "print(sorted(n for n in os.listdir('.') if not n.startswith('.')))",
+        "print('AUTOGRADER_TEST_SECRET' in os.environ)",
+        f"for p in {[str(p) for p in private]!r}:\n"
+        "    try:\n        open(p).read(1); print('READ', p)\n"
+        "    except PermissionError:\n        print('denied')",
+        "import trajgen",
+        "from autograder.check import check\nprint(check.__module__)",
+    ]
+    ex = run(cells)
+    who, listing, secret, reads, imp, check = ex.runs
+    name, uid = who.stdout.split()
+    assert name.startswith("trajgen-student") and int(uid) != 0
+    assert listing.stdout.strip() == "[]"
+    assert secret.stdout.strip() == "False"
+    assert reads.stdout.split() == ["denied"] * 4
+    assert imp.status == "error" and imp.ename == "ModuleNotFoundError"
+    assert check.status == "ok" and check.stdout.strip() == "autograder.check"
+
+
+def test_nothing_written_in_one_run_is_there_in_the_next():
+    cells = [
+        "import glob, os, pwd\n"
+        "print(os.path.exists('mine.txt'), sorted(glob.glob('/tmp/trajgen-sandbox-test-*')))\n"
+        "open('mine.txt', 'w').write('x')\n"
+        "if pwd.getpwuid(os.getuid()).pw_name.startswith('trajgen-student'):\n"
+        "    open(f'/tmp/trajgen-sandbox-test-{os.getpid()}', 'w').write('x')",
+        "os._exit(1)",  # the kernel dies: the notebook runs again from the top, without this cell
+    ]
+    ex = run(cells)
+    assert ex.restarts == 1 and ex.runs[1].status == "died"
+    # In the second run, the first cell finds neither its own file nor the one in /tmp.
+    assert ex.runs[0].stdout.strip() == "False []"
+
+
+def test_a_cell_over_its_time_is_interrupted_and_the_next_runs():
+    ex = run(["while True:\n    pass", "x = 1\nprint(x)"], cell=1.5)
+    assert (ex.runs[0].status, ex.runs[0].limit) == ("timeout", "cell_time")
+    assert ex.runs[1].status == "ok" and ex.runs[1].stdout.strip() == "1"
+
+
+def test_the_notebook_time_stops_the_kernel_and_leaves_the_rest_unrun():
+    ex = run(["import time\ntime.sleep(60)", "x = 1"], cell=30, notebook=3)
+    first, second = ex.runs
+    assert first.limit == "notebook_time" and first.status in ("died", "unresponsive")
+    assert second.status == "not_run"
+    assert first.limit_text == "the time limit for the whole notebook (3 s)"
+
+
+def test_memory_over_the_limit_fails_in_the_cell_and_the_kernel_goes_on():
+    ex = run(
+        ["x = bytearray(3 * 2**30)", "import numpy as np\nprint(np.ones(10**6).sum())"], memory=1024
+    )
+    assert ex.runs[0].ename == "MemoryError" and ex.runs[0].limit == "memory"
+    assert ex.runs[1].status == "ok" and ex.runs[1].stdout.strip() == "1000000.0"
+
+
+def test_printed_output_is_truncated_and_a_flood_stops_the_kernel():
+    cells = [
+        "print('a' * 50_000)",
+        "for i in range(10**6):\n    print('x' * 99)",
+        "print('after')",
+    ]
+    ex = run(cells, kept_output=1000, output=2)
+    head = ex.runs[0].stdout
+    assert head.startswith("a" * 1000) and head.endswith("[49001 more characters]")
+    assert ex.runs[1].status == "died" and ex.runs[1].limit == "output"
+    assert ex.runs[2].stdout.strip() == "after"
+
+
+@needs_root
+def test_a_small_fork_bomb_stops_at_the_process_limit_and_its_processes_are_killed():
+    cells = [
+        "import os, subprocess, time\n"
+        "# a detached process, which would outlive the cell if nothing killed it\n"
+        "p = subprocess.Popen(['sleep', '987.654'], start_new_session=True)\n"
+        "n = 0\n"
+        "for i in range(100):\n"
+        "    try:\n        pid = os.fork()\n    except OSError:\n        break\n"
+        "    if pid == 0:\n        time.sleep(60)\n        os._exit(0)\n"
+        "    n += 1\n"
+        "print(n)",
+        "print(p.poll())",
+    ]
+    ex = run(cells, processes=24)
+    assert ex.runs[0].limit == "processes"
+    if ex.runs[0].status == "ok":  # the cell finished before the watchdog saw the limit
+        assert int(ex.runs[0].stdout) < 24
+        assert ex.runs[1].stdout.strip() == "-9"  # the sleep was killed after the cell
+    leftovers = [p for p in sandbox.processes() if _cmdline(p.pid) == "sleep 987.654"]
+    assert leftovers == []
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode().strip()
+    except OSError:
+        return ""
