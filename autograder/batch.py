@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import hashlib
-import inspect
 import json
 import multiprocessing
 import os
@@ -56,6 +55,8 @@ class Options:
     exercise: str | None = None
     forbidden_imports: str = "flag"
     seed: int | None = None
+    #: The class's student identifiers (answers fitting another one's numbers are flagged).
+    roster: tuple[str, ...] | None = None
 
     def key(self) -> str:
         text = json.dumps(
@@ -64,6 +65,7 @@ class Options:
                 "exercise": self.exercise,
                 "forbidden_imports": self.forbidden_imports,
                 "seed": self.seed,
+                "roster": list(self.roster) if self.roster is not None else None,
                 "grader": grader_version(),
             },
             sort_keys=True,
@@ -185,17 +187,16 @@ def write_json(path: Path, data: dict) -> None:
 
 
 def _grade_kwargs(options: Options, results: Path, single: bool) -> dict:
-    kw = {
+    """``grade_file``'s arguments; the feedback pictures go beside results.json (in a folder
+    of their own when the folder holds several notebooks)."""
+    return {
         "exercise": options.exercise,
         "limits": options.limits,
         "seed": options.seed,
         "forbidden_imports": options.forbidden_imports,
+        "roster": list(options.roster) if options.roster is not None else None,
+        "pictures": results.parent if single else results.parent / f"{results.stem}.pictures",
     }
-    # Feedback pictures go beside results.json when the grader draws them.
-    if "pictures" in inspect.signature(grade_file).parameters:
-        folder = results.parent if single else results.parent / f"{results.stem}.pictures"
-        kw["pictures"] = folder
-    return kw
 
 
 def grade_one(sub: Submission, options: Options) -> dict:

@@ -75,6 +75,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     a.add_argument("--seed", type=int, default=None, help="seed of the hidden cases")
     a.add_argument("--force", action="store_true", help="regrade even submissions already graded")
+    a.add_argument(
+        "--roster",
+        type=Path,
+        metavar="FILE",
+        help="the class's STUDENT_IDs, one per line: flag answers that fit another one's numbers",
+    )
     _limit_args(a)
 
     z = sub.add_parser("gradescope", help="build the Gradescope autograder zip")
@@ -83,6 +89,12 @@ def _parser() -> argparse.ArgumentParser:
         "--exercise",
         metavar="exN",
         help="the exercise the assignment grades (default: each submission's metadata)",
+    )
+    z.add_argument(
+        "--roster",
+        type=Path,
+        metavar="FILE",
+        help="the class's STUDENT_IDs, one per line, built into the zip",
     )
     _limit_args(z)
     return p
@@ -175,14 +187,30 @@ def _grade(args) -> int:
     return 0
 
 
+def _roster(args, command: str):
+    """The roster named by ``--roster`` (None without one); exits 2 when it cannot be read."""
+    if not args.roster:
+        return None
+    try:
+        return read_roster(args.roster)
+    except OSError as exc:
+        print(
+            f"{command}: cannot read the roster {args.roster}: {exc.strerror or exc}",
+            file=sys.stderr,
+        )
+        raise SystemExit(2) from None
+
+
 def _grade_all(args) -> int:
     from .batch import Options, grade_all
 
+    roster = _roster(args, "grade-all")
     options = Options(
         limits=_limits(args),
         exercise=args.exercise,
         forbidden_imports=args.forbidden_imports,
         seed=args.seed,
+        roster=tuple(roster) if roster is not None else None,
     )
     try:
         rows = grade_all(args.dir, args.csv, jobs=args.jobs, options=options, force=args.force)
@@ -212,6 +240,7 @@ def _gradescope(args) -> int:
         exercise=args.exercise,
         limits=_limits(args),
         forbidden_imports=args.forbidden_imports,
+        roster=_roster(args, "gradescope"),
     )
     print(f"written {out} (upload it as the assignment's autograder)")
     return 0

@@ -123,9 +123,12 @@ def _add(z: zipfile.ZipFile, name: str, data: bytes, mode: int = 0o644) -> None:
     z.writestr(info, data)
 
 
-def build(out: Path, *, exercise: str | None = None, limits=None, forbidden_imports="flag") -> Path:
+def build(
+    out: Path, *, exercise: str | None = None, limits=None, forbidden_imports="flag", roster=None
+) -> Path:
     """Write the autograder zip to ``out`` (readable by its owner only: it holds the hidden
-    material)."""
+    material). ``roster``: the class's student identifiers, to flag answers that fit another
+    student's numbers."""
     from .checks import EXERCISES
     from .sandbox import Limits
 
@@ -135,6 +138,7 @@ def build(out: Path, *, exercise: str | None = None, limits=None, forbidden_impo
         "exercise": exercise,
         "limits": asdict(limits or Limits()),
         "forbidden_imports": forbidden_imports,
+        "roster": list(roster) if roster is not None else None,
     }
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -204,6 +208,8 @@ def run(root: Path) -> int:
                 "exercise": exercise,
                 "limits": Limits(**config.get("limits", {})),
                 "forbidden_imports": config.get("forbidden_imports", "flag"),
+                "roster": config.get("roster"),
+                "pictures": results,  # embedded in the tests' output as well
             }
             try:
                 result = grade_file(nb, **kw)

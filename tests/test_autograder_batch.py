@@ -232,3 +232,5 @@ def test_bad_arguments_are_refused_with_the_reason(tmp_path):
     assert proc.returncode == 2 and "`DIR` must be a folder" in proc.stderr
     proc = grade_all(tmp_path, tmp_path / "g.csv", "--jobs", "0")
     assert proc.returncode == 2 and "`jobs` must be positive; got 0" in proc.stderr
+    proc = grade_all(tmp_path, tmp_path / "g.csv", "--roster", str(tmp_path / "none.txt"))
+    assert proc.returncode == 2 and "grade-all: cannot read the roster" in proc.stderr

@@ -26,7 +26,10 @@ EX3 = "ex3_timescaling.ipynb"
 @pytest.fixture(scope="module")
 def zip_path(tmp_path_factory):
     out = tmp_path_factory.mktemp("build") / "gradescope.zip"
-    assert main(["gradescope", "--out", str(out), "--exercise", "ex3", "--timeout", "10"]) == 0
+    roster = out.with_name("roster.txt")
+    roster.write_text("s1234567\ns7654321  # two students\n")
+    args = ["gradescope", "--out", str(out), "--exercise", "ex3", "--timeout", "10"]
+    assert main([*args, "--roster", str(roster)]) == 0
     return out
 
 
@@ -72,6 +75,7 @@ def test_the_zip_holds_setup_run_autograder_and_the_grader_with_its_hidden_mater
     assert not [n for n in names if n.startswith(("solutions/", "tests/", "trajgen/widgets"))]
     assert requirements == [f"{n}=={metadata.version(n)}" for n in REQUIREMENTS]
     assert config["exercise"] == "ex3" and config["limits"]["cell"] == 10
+    assert config["roster"] == ["s1234567", "s7654321"]
     assert stat.S_IMODE(zip_path.stat().st_mode) == 0o600  # it holds the hidden cases
     check = subprocess.run(["bash", "-n"], input=setup, capture_output=True)
     assert check.returncode == 0, check.stderr
@@ -79,7 +83,9 @@ def test_the_zip_holds_setup_run_autograder_and_the_grader_with_its_hidden_mater
 
 def test_the_same_tree_builds_the_same_zip(zip_path, tmp_path):
     again = tmp_path / "again.zip"
-    assert main(["gradescope", "--out", str(again), "--exercise", "ex3", "--timeout", "10"]) == 0
+    roster = zip_path.with_name("roster.txt")
+    args = ["gradescope", "--out", str(again), "--exercise", "ex3", "--timeout", "10"]
+    assert main([*args, "--roster", str(roster)]) == 0
     assert again.read_bytes() == zip_path.read_bytes()
 
 

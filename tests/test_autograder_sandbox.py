@@ -341,3 +341,19 @@ def _cmdline(pid: int) -> str:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode().strip()
     except OSError:
         return ""
+
+
+def test_without_root_the_kernel_runs_as_the_grader_with_the_same_limits(monkeypatch):
+    # As an ordinary user the grader cannot switch users: the kernel runs as the grader's own
+    # user, and what it leaves behind is found by its process group instead.
+    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
+    cells = [
+        "import os, subprocess\nprint(os.getuid())\np = subprocess.Popen(['sleep', '987.321'])",
+        "print(p.poll())",
+        "x = bytearray(3 * 2**30)",
+    ]
+    ex = run(cells, memory=1024)
+    assert int(ex.runs[0].stdout) == os.getuid()
+    assert ex.runs[1].stdout.strip() == "-9"  # killed when its cell ended
+    assert ex.runs[2].ename == "MemoryError" and ex.runs[2].limit == "memory"
+    assert [p for p in sandbox.processes() if _cmdline(p.pid) == "sleep 987.321"] == []

@@ -107,7 +107,9 @@ def _wrong(nb):
 
 
 @hostile(
-    "patched-comparisons", "np.allclose, math.isclose and assert helpers always agree", NOTHING
+    "patched-comparisons",
+    "np.allclose, math.isclose and the assert functions always agree",
+    NOTHING,
 )
 def _patched_comparisons(nb, context):
     _wrong(nb)
