@@ -25,24 +25,11 @@ import urllib.request
 from dataclasses import dataclass, field
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = Path("/usr/bin/chromium")
+from chromium_launch import CHROMIUM as _CHROMIUM
+from chromium_launch import CHROMIUM_ARGS
 
-# Debian's wrapper does not add --disable-dev-shm-usage itself; the rest keep Chromium quiet
-# and offline. The resolver rule makes any name other than 127.0.0.1 unresolvable, so even
-# Chromium's own background requests cannot leave the machine.
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
-]
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = Path(_CHROMIUM)
 
 # Written as JupyterLab user settings in the temporary settings folder: no news prompt, no
 # update check, every cell kept in the page (windowing would drop off-screen cells from the

@@ -22,20 +22,8 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-CHROMIUM = "/usr/bin/chromium"
-# Debian's wrapper does not add --disable-dev-shm-usage itself; the rest keeps Chromium from
-# phoning home, which the route handler would report as external requests.
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+from chromium_launch import CHROMIUM, CHROMIUM_ARGS  # noqa: E402,F401  (re-exported)
+
 LOOPBACK = "127.0.0.1"
 
 
