@@ -14,7 +14,8 @@ OUT = Path(__file__).with_name("results.md")
 
 def table(rows: list[dict]) -> str:
     lines = [
-        "| group | measurement | value | baseline (same run) | ratio | target | met |",
+        "| group | measurement | value | baseline (same run) | speed-up (baseline / value) "
+        "| target | met |",
         "|---|---|---|---|---|---|---|",
     ]
     for r in rows:

@@ -50,8 +50,8 @@ def run() -> list[dict]:
             "what": "rebuild with nothing changed (make book)",
             "value": f"{again:.1f} s",
             "baseline": f"clean build: {clean:.1f} s",
-            "ratio": again / clean,
-            "target": "< 15% of the clean build",
+            "ratio": clean / again,
+            "target": "< 15% of the clean build (speed-up > 6.7)",
             "met": again < 0.15 * clean,
         }
     ]

@@ -123,12 +123,15 @@ def run() -> list[dict]:
                 "met": base / med >= 2,
             }
         )
-        lat, draws = burst(fig, naive=False)
+        # the last change lands at a random point of a draw: the median of three bursts
+        runs = [burst(fig, naive=False) for _ in range(3)]
+        lat, draws = float(np.median([r[0] for r in runs])), max(r[1] for r in runs)
         nlat, ndraws = burst(cls(), naive=True)
         rows.append(
             {
                 "group": "figures",
-                "what": f"{cls.__name__}: burst of 60 at 60/s, final value shown after",
+                "what": f"{cls.__name__}: burst of 60 at 60/s, final value shown after "
+                "(median of 3)",
                 "value": f"{lat * 1e3:.0f} ms, {draws} draws",
                 "baseline": f"naive: {nlat * 1e3:.0f} ms, {ndraws} draws",
                 "ratio": nlat / max(lat, 1e-3),

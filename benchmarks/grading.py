@@ -41,8 +41,6 @@ def _median_time(fn, repeat: int = 3) -> float:
 
 def _batch(folder: Path, jobs: int) -> float:
     csv = folder / f"grades-{jobs}.csv"
-    for old in folder.rglob("results.json"):
-        old.unlink()
     t0 = time.perf_counter()
     subprocess.run(
         [
@@ -55,6 +53,7 @@ def _batch(folder: Path, jobs: int) -> float:
             str(csv),
             "--jobs",
             str(jobs),
+            "--force",  # grade everything again, as if the batch were new
         ],
         check=True,
         capture_output=True,
@@ -74,8 +73,8 @@ def run() -> list[dict]:
                 "what": f"grade {path.name} (kernel start, run, hidden cases, scoring)",
                 "value": f"{graded:.2f} s",
                 "baseline": f"nbclient execution only: {floor:.2f} s",
-                "ratio": graded / floor,
-                "target": "<= 1.5x the floor",
+                "ratio": floor / graded,
+                "target": "<= 1.5x the floor (speed-up >= 0.67)",
                 "met": graded <= 1.5 * floor,
             }
         )

@@ -53,7 +53,7 @@ def run() -> list[dict]:
                 "value": f"{t_ours * 1e3:.2f} ms",
                 "baseline": f"make_interp_spline(k=7): {t_ref * 1e3:.2f} ms",
                 "ratio": t_ref / t_ours,
-                "target": "within 3x of scipy (N >= 1000), agree to 1e-8"
+                "target": "within 3x of scipy (speed-up >= 0.33), agree to 1e-8"
                 if n >= 1000
                 else "agree to 1e-8",
                 "met": err <= 1e-8 and (n < 1000 or t_ours <= 3 * t_ref),

@@ -29,6 +29,7 @@ from collections.abc import Callable, Sequence
 import ipywidgets as W
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from PIL import Image
 
 #: Colour-blind-safe palette (Okabe-Ito) used by every figure.
 COLORS = {
@@ -131,9 +132,19 @@ def show_message(artist, text: str) -> bool:
     return bool(text)
 
 
-def render_png(fig: Figure, dpi: int = DPI) -> bytes:
+def render_png(fig: Figure, dpi: int | None = None) -> bytes:
+    """The figure as PNG bytes, at its own dpi unless ``dpi`` says otherwise.
+
+    At the figure's dpi it draws the canvas and encodes its pixel buffer directly: a third
+    cheaper than ``savefig``, which re-does the figure's set-up on every call.
+    """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    if dpi is not None and dpi != fig.dpi:
+        fig.savefig(buf, format="png", dpi=dpi)
+        return buf.getvalue()
+    canvas = fig.canvas
+    canvas.draw()
+    Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).save(buf, "png")
     return buf.getvalue()
 
 
@@ -148,7 +159,7 @@ class Throttle:
     loop (plain scripts, tests) it draws at once.
     """
 
-    def __init__(self, draw: Callable[[], None], gap: float = 0.03):
+    def __init__(self, draw: Callable[[], None], gap: float = 0.01):
         self._draw = draw
         self.gap = gap
         self._last = -float("inf")
