@@ -4,9 +4,7 @@ Every grading starts a kernel, so each notebook is graded once per test session 
 the tests that look at it (``graded``, from :mod:`submissions.cache`).
 """
 
-import io
 import json
-from contextlib import redirect_stdout
 from pathlib import Path
 
 import jsonschema
@@ -14,6 +12,7 @@ import nbformat
 import numpy as np
 import pytest
 from submissions import cache
+from submissions.inprocess import exec_notebook
 from submissions.mutants import FILES, WRONG
 
 from autograder.check import evaluate
@@ -190,19 +189,6 @@ def test_endless_loops_are_cut_off_and_the_rest_is_graded(graded):
     assert status["import time"] == "unresponsive"  # swallows KeyboardInterrupt: kernel replaced
 
 
-def _exec_notebook(path: Path) -> dict:
-    """Run a (trusted, test-built) notebook's code cells in this process; return the namespace."""
-    ns: dict = {}
-    for cell in nbformat.read(path, as_version=4).cells:
-        if cell.cell_type == "code":
-            try:
-                with redirect_stdout(io.StringIO()):
-                    exec(compile(cell.source, str(path), "exec"), ns)
-            except Exception:
-                pass
-    return ns
-
-
 AGREEMENT = (
     [f"solution:{k}" for k in sorted(FILES)]
     + [f"exercise:{k}" for k in sorted(FILES)]
@@ -213,7 +199,7 @@ AGREEMENT = (
 @pytest.mark.parametrize("name", AGREEMENT)
 def test_self_check_and_grader_agree_on_the_public_cases(graded, name):
     path, result = graded.get(name)
-    ns = _exec_notebook(path)
+    ns = exec_notebook(path)
     for q in result.questions:
         answers = [ns.get(n) for n in q.names]
         mine = evaluate(q.qid, *answers, student_id=ns.get("STUDENT_ID", ""))

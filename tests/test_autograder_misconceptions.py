@@ -3,16 +3,13 @@ one message in the terminal report, in results.json and in the self-check; and a
 
 import base64
 import html
-import io
 import json
-from contextlib import redirect_stdout
-from pathlib import Path
 
 import matplotlib.image
-import nbformat
 import numpy as np
 import pytest
 from submissions import cache
+from submissions.inprocess import exec_notebook
 from submissions.mutants import WRONG, write
 
 import trajgen as tg
@@ -57,19 +54,6 @@ def test_a_submission_with_one_mistake_gets_exactly_its_message(mutant):
     assert out["extra_data"]["mistakes"] == {qid: [key]}
 
 
-def _exec_notebook(path: Path) -> dict:
-    """Run a test-built notebook's code cells in this process; return the namespace."""
-    ns: dict = {}
-    for cell in nbformat.read(path, as_version=4).cells:
-        if cell.cell_type == "code":
-            try:
-                with redirect_stdout(io.StringIO()):
-                    exec(compile(cell.source, str(path), "exec"), ns)
-            except Exception:
-                pass
-    return ns
-
-
 # The quintic's velocity rows without their factors make a singular system: what a solver
 # returns is recognised by solving the mistaken system again, which needs the reference, so
 # only the grader names it.
@@ -78,7 +62,7 @@ GRADER_ONLY = {"quintic-velocity-row-without-factors"}
 
 @pytest.mark.parametrize("mutant", NAMED, ids=lambda m: m.name)
 def test_the_self_check_names_the_same_mistake(mutant, tmp_path):
-    ns = _exec_notebook(write(mutant, tmp_path))
+    ns = exec_notebook(write(mutant, tmp_path))
     ((qid, key),) = mutant.mistakes.items()
     q = EXERCISES[mutant.exercise].question(qid)
     mine = evaluate(qid, *[ns[n] for n in q.names], student_id=ns["STUDENT_ID"])
