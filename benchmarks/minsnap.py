@@ -39,7 +39,7 @@ def run() -> list[dict]:
     rows, ours_t = [], {}
     for n in (10, 100, 1_000, 10_000, 100_000):
         w, h = problem(n)
-        repeat = 5 if n <= 10_000 else 2
+        repeat = 5  # best of five: the first call also pays for fresh memory
         t_ours, pp = best_of(lambda w=w, h=h: min_derivative_trajectory(w, h, order=ORDER), repeat)
         t_ref, sp = best_of(lambda w=w, h=h: scipy_spline(w, h), repeat)
         ours_t[n] = t_ours

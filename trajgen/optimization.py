@@ -302,6 +302,16 @@ def _hermite_tables(r):
     return H, G
 
 
+def _scales(q, r):
+    """``q ** (k - r + 1/2)`` for k = 1..r-1, shape (r-1, len(q)): one square root, then divisions
+    (a third of the time of ``**`` with fractional exponents on long arrays)."""
+    out = np.empty((r - 1, len(q)))
+    out[-1] = 1.0 / np.sqrt(q)
+    for k in range(r - 3, -1, -1):
+        out[k] = out[k + 1] / q
+    return out
+
+
 def _banded(waypoints, h, r):
     """Minimum-derivative coefficients via a banded Cholesky solve; shape (N, 2r, d).
 
@@ -317,7 +327,8 @@ def _banded(waypoints, h, r):
     with ``s_i`` the geometric mean of the two durations around the knot. With equal durations
     every matrix entry is then a pure number, whatever the time scale.
 
-    Arrays keep the segment index last, so that every operation runs over long rows.
+    Arrays keep the segment index last, so that every operation runs over long rows; the
+    result is a transposed view of that layout, not a copy.
     """
     N, d = len(h), waypoints.shape[1]
     m = r - 1  # unknown derivatives per knot
@@ -328,58 +339,62 @@ def _banded(waypoints, h, r):
     # u-data of segment i = h_i^k x^(k) = h_i^(r-1/2) (h_i/s)^(k-r+1/2) z; the cost of segment i is
     # h_i^(1-2r) data^T G data, so in z the segment matrix is diag(g) G diag(g) with
     # g = (h_i / s)^(k - r + 1/2) on the unknowns and g = h_i^(1/2 - r) on the two positions.
-    p = (np.arange(1, r) - r + 0.5)[:, None]
-    gl = (h / s[:-1]) ** p  # (m, N), left end of each segment
-    gr = (h / s[1:]) ** p  # (m, N), right end
-    gp = h ** (0.5 - r)  # (N,), on the positions
+    gl = _scales(h / s[:-1], r)  # (m, N), left end of each segment
+    gr = _scales(h / s[1:], r)  # (m, N), right end
+    hs = h ** (r - 0.5)
+    gp = 1.0 / hs  # (N,), on the positions
     L, R = slice(1, r), slice(r + 1, 2 * r)  # unknown entries of the left / right end data
-    wT = waypoints.T  # (d, N + 1)
+    wT = np.ascontiguousarray(waypoints.T)  # (d, N + 1)
 
-    zT = np.zeros((m, d, N + 1))  # end derivatives stay zero
+    data = np.empty((2 * r, d, N))  # Hermite data per segment
+    data[0] = wT[:, :-1]
+    data[r] = wT[:, 1:]
+    data[L, :, 0] = 0.0  # rest at both ends
+    data[R, :, -1] = 0.0
     if N > 1:
         # Knot i (1..N-1) collects the right end of segment i-1 and the left end of segment i.
         gR, gL = gr[:, :-1], gl[:, 1:]
-        diag = (gR[:, None] * gR[None, :]) * G[R, R][..., None]  # (m, m, N-1)
-        diag += (gL[:, None] * gL[None, :]) * G[L, L][..., None]
-        off = (gl[:, None, 1:-1] * gr[None, :, 1:-1]) * G[L, R][..., None]  # (knot i, knot i+1)
-        # Gradient terms of the known positions w_{i-1}, w_i, w_{i+1}, moved to the right-hand
-        # side; built as (N-1, m, d), the unknowns' order.
-        aR, aL = gR * gp[:-1], gL * gp[1:]
-        c_prev = (aR * G[R, 0][:, None]).T[:, :, None]
-        c_here = (aR * G[R, r][:, None] + aL * G[L, 0][:, None]).T[:, :, None]
-        c_next = (aL * G[L, r][:, None]).T[:, :, None]
-        w = waypoints
-        rhs = -(c_prev * w[:-2, None] + c_here * w[1:-1, None] + c_next * w[2:, None])
-        # LAPACK upper banded storage: ab[bw + a - b, b] = K[a, b] for a <= b; the unknown
-        # (knot i, derivative e) is number (i - 1) m + e.
+        # LAPACK lower banded storage, ab[a - b, b] = K[a, b] for a >= b (a quarter faster than
+        # upper storage: LAPACK then works down contiguous columns); the unknown (knot i,
+        # derivative e) is number (i - 1) m + e. Fortran order spares LAPACK a copy.
         bw = 2 * m - 1
         n = (N - 1) * m
-        ab = np.zeros((bw + 1, n))
+        ab = np.zeros((bw + 1, n), order="F")
         for e in range(m):
-            for f in range(m):
-                if e <= f:  # within a knot
-                    ab[bw + e - f, f::m] = diag[e, f]
-                ab[bw + e - f - m, m + f :: m] = off[e, f]  # knot i row e, knot i+1 column f
-        b = rhs.reshape(n, d)
+            for f in range(e + 1):  # within a knot: row e, column f
+                ab[e - f, f::m] = (
+                    gR[e] * gR[f] * G[r + 1 + e, r + 1 + f] + gL[e] * gL[f] * G[1 + e, 1 + f]
+                )
+            for f in range(m):  # knot i+1 row f, knot i column e
+                ab[m + f - e, e : n - m : m] = gl[e, 1:-1] * gr[f, 1:-1] * G[1 + e, r + 1 + f]
+        # Gradient terms of the known positions w_{i-1}, w_i, w_{i+1}, moved to the right-hand
+        # side, written straight into the unknowns' order.
+        aR, aL = gR * gp[:-1], gL * gp[1:]
+        b = np.empty((N - 1, m, d))
+        for e in range(m):
+            c_prev = aR[e] * G[r + 1 + e, 0]
+            c_here = aR[e] * G[r + 1 + e, r] + aL[e] * G[1 + e, 0]
+            c_next = aL[e] * G[1 + e, r]
+            for k in range(d):
+                b[:, e, k] = -(c_prev * wT[k, :-2] + c_here * wT[k, 1:-1] + c_next * wT[k, 2:])
+        b = b.reshape(n, d)
         if n == 1:  # LAPACK's tridiagonal path rejects a 1 x 1 system
-            sol = b / ab[bw, 0]
+            sol = b / ab[0, 0]
         else:
-            sol = solveh_banded(ab, b, check_finite=False)
-        zT[:, :, 1:-1] = sol.reshape(N - 1, m, d).transpose(1, 2, 0)
+            sol = solveh_banded(
+                ab, b, overwrite_ab=True, overwrite_b=True, lower=True, check_finite=False
+            )
+        z = sol.reshape(N - 1, m, d).transpose(1, 2, 0)  # (m, d, N - 1)
+        data[L, :, 1:] = (hs[1:] * gL)[:, None] * z
+        data[R, :, :-1] = (hs[:-1] * gR)[:, None] * z
 
-    # Hermite data per segment, then coefficients in u, then in local time (a_j = c_j / h^j).
-    hs = h ** (r - 0.5)
-    data = np.empty((2 * r, d, N))
-    data[0] = wT[:, :-1]
-    data[r] = wT[:, 1:]
-    data[L] = (hs * gl)[:, None] * zT[:, :, :-1]
-    data[R] = (hs * gr)[:, None] * zT[:, :, 1:]
+    # Coefficients in u, then in local time (a_j = c_j / h^j).
     c = (H @ data.reshape(2 * r, d * N)).reshape(2 * r, d, N)
     hp = np.ones(N)
     for j in range(1, 2 * r):
         hp = hp * h
         c[j] /= hp
-    return np.ascontiguousarray(c.transpose(2, 0, 1))
+    return c.transpose(2, 0, 1)
 
 
 def min_derivative_trajectory(
