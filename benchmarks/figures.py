@@ -11,18 +11,7 @@ import time
 
 import numpy as np
 
-import trajgen.widgets  # noqa: F401  (imports every figure module)
-from trajgen.widgets.base import InteractiveFigure, new_figure, render_png
-
-
-def figure_classes() -> list[type[InteractiveFigure]]:
-    seen, todo = [], list(InteractiveFigure.__subclasses__())
-    while todo:
-        cls = todo.pop(0)
-        if cls not in seen:
-            seen.append(cls)
-            todo.extend(cls.__subclasses__())
-    return sorted(seen, key=lambda c: c.__module__)
+from trajgen.widgets.base import InteractiveFigure, figure_classes, new_figure, render_png
 
 
 def _values(fig: InteractiveFigure, n: int) -> list:
@@ -32,14 +21,15 @@ def _values(fig: InteractiveFigure, n: int) -> list:
 
 
 def update_times(fig: InteractiveFigure, n: int = 30):
-    """Seconds per change of the main control: in place, and re-created from scratch."""
+    """Seconds per change of the main control: in place (what a redraw does: model, moved
+    artists, render through the blitter), and re-created from scratch and drawn whole."""
     name = fig.main_control
     inplace, rebuilt = [], []
     for v in _values(fig, n):
         params = {**fig.params, name: v}
         t0 = time.perf_counter()
         fig.update(fig.model(**params))
-        render_png(fig.fig)
+        fig.blitter.render()
         t1 = time.perf_counter()
         inplace.append(t1 - t0)
         # the baseline: what a naive figure does on every change
@@ -109,12 +99,15 @@ def run() -> list[dict]:
     rows = []
     for cls in figure_classes():
         fig = cls()
+        whole = fig.blitter.full_draws
         inplace, rebuilt = update_times(fig)
+        whole = fig.blitter.full_draws - whole
         med, base = float(np.median(inplace)), float(np.median(rebuilt))
         rows.append(
             {
                 "group": "figures",
-                "what": f"{cls.__name__}: one update (median / p95)",
+                "what": f"{cls.__name__}: one update (median / p95; {whole} of {len(inplace)} "
+                "drawn whole)",
                 "value": f"{med * 1e3:.0f} / {np.percentile(inplace, 95) * 1e3:.0f} ms",
                 "baseline": f"re-created: {base * 1e3:.0f} / "
                 f"{np.percentile(rebuilt, 95) * 1e3:.0f} ms",

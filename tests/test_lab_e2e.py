@@ -53,13 +53,9 @@ RENDER_WAIT_S = 30
 def interactive_figures() -> frozenset[str]:
     """Names of the functions in :mod:`trajgen.widgets` that build an interactive figure."""
     import trajgen.widgets as widgets
-    from trajgen.widgets.base import InteractiveFigure
+    from trajgen.widgets.base import figure_classes
 
-    classes, todo = set(), [InteractiveFigure]
-    while todo:
-        for sub in todo.pop().__subclasses__():
-            classes.add(sub.__name__)
-            todo.append(sub)
+    classes = {cls.__name__ for cls in figure_classes()}
     names = set()
     for name in widgets.__all__:
         ret = getattr(getattr(widgets, name), "__annotations__", {}).get("return")

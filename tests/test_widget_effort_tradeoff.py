@@ -6,6 +6,7 @@ from scipy.optimize import minimize
 
 from trajgen import timing_law
 from trajgen.widgets import effort_tradeoff
+from trajgen.widgets.limits import FILL
 from trajgen.widgets.models.effort_tradeoff import effort_tradeoff_frame, solve_tradeoff
 
 
@@ -100,7 +101,8 @@ def test_horizon_control_stretches_the_time_axis_and_the_reference():
     fig = effort_tradeoff()
     fig.set(T=4.0)
     t = fig.line_x.get_xdata()
-    assert t[-1] == pytest.approx(4.0) and fig.ax_x.get_xlim() == (0.0, 4.0)
+    lo, hi = fig.ax_x.get_xlim()  # held limits: from 0, holding T, which fills at least half
+    assert t[-1] == pytest.approx(4.0) and lo == 0.0 and FILL * hi <= 4.0 <= hi
     np.testing.assert_allclose(fig.ref_u.get_ydata(), [6 / 16, -6 / 16])
     assert "6/T² = 0.375" in fig.readout.value
 

@@ -67,7 +67,8 @@ def test_each_control_replans_path_and_profiles(control, value):
     assert not np.allclose(_line(fig, "path_line"), path) or control == "T"
     assert not np.array_equal(_line(fig, "v_line"), speed)
     assert fig.image.value != png and fig.readout.value != readout
-    assert fig.ax_v.get_xlim() == pytest.approx((0, p["T"]))
+    # one time axis for every T, so that a longer T shows as the same profile stretched
+    assert fig.ax_v.get_xlim() == fig.ax_w.get_xlim() == (0.0, fig.controls["T"].max)
 
 
 def test_heading_control_turns_the_end_robots():

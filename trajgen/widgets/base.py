@@ -9,7 +9,8 @@ A figure subclasses :class:`InteractiveFigure` and supplies
 * ``make_controls()`` -> a dict of ipywidgets, observed on ``"value"``.
 
 The rendered figure is a PNG in an ``ipywidgets.Image``. Slider bursts are coalesced by
-:class:`Throttle`, so a drag draws the newest state instead of queueing one draw per event.
+:class:`Throttle`, so a drag draws the newest state instead of queueing one draw per event, and
+each draw redraws only the artists that moved (:class:`~trajgen.widgets.blit.Blitter`).
 With ``TRAJGEN_STATIC=1`` (set by ``make book``) a figure displays as plain HTML: its default
 state as an image plus a precomputed, scrubbable animation of its main control, since the
 static site has no kernel to answer a slider.
@@ -29,7 +30,8 @@ from collections.abc import Callable, Sequence
 import ipywidgets as W
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from PIL import Image
+
+from .blit import Blitter, encode_png
 
 #: Colour-blind-safe palette (Okabe-Ito) used by every figure.
 COLORS = {
@@ -133,19 +135,18 @@ def show_message(artist, text: str) -> bool:
 
 
 def render_png(fig: Figure, dpi: int | None = None) -> bytes:
-    """The figure as PNG bytes, at its own dpi unless ``dpi`` says otherwise.
+    """The whole figure drawn afresh, as PNG bytes, at its own dpi unless ``dpi`` says otherwise.
 
     At the figure's dpi it draws the canvas and encodes its pixel buffer directly: a third
-    cheaper than ``savefig``, which re-does the figure's set-up on every call.
+    cheaper than ``savefig``, which re-does the figure's set-up on every call. (A live figure
+    redraws through its :class:`~trajgen.widgets.blit.Blitter` instead.)
     """
-    buf = io.BytesIO()
     if dpi is not None and dpi != fig.dpi:
+        buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=dpi)
         return buf.getvalue()
-    canvas = fig.canvas
-    canvas.draw()
-    Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).save(buf, "png")
-    return buf.getvalue()
+    fig.canvas.draw()
+    return encode_png(fig.canvas)
 
 
 class Throttle:
@@ -215,6 +216,7 @@ class InteractiveFigure:
             format="png", layout=W.Layout(max_width="100%", height="auto", align_self="flex-start")
         )
         self.readout = W.HTML()
+        self.blitter = Blitter(self.fig)
         self.throttle = Throttle(self.redraw)
         self.redraw()
         # The layout solver dominates a draw; solve it once for the first frame, then keep it.
@@ -248,10 +250,10 @@ class InteractiveFigure:
         self.throttle.request()
 
     def redraw(self) -> None:
-        """Recompute the frame from the controls, move the artists, render once."""
+        """Recompute the frame from the controls, move the artists, render what moved."""
         self.frame = self.model(**self.params)
         self.update(self.frame)
-        self.image.value = render_png(self.fig)
+        self.image.value = self.blitter.render()
         self.readout.value = self.readout_html(self.frame)
 
     def set(self, **values) -> None:
@@ -284,6 +286,19 @@ class InteractiveFigure:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+
+def figure_classes() -> list[type[InteractiveFigure]]:
+    """Every interactive figure class of :mod:`trajgen.widgets`, ordered by module."""
+    import trajgen.widgets  # noqa: F401  (imports every figure module)
+
+    seen, todo = [], list(InteractiveFigure.__subclasses__())
+    while todo:
+        cls = todo.pop(0)
+        if cls not in seen:
+            seen.append(cls)
+            todo.extend(cls.__subclasses__())
+    return sorted(seen, key=lambda c: c.__module__)
 
 
 def png_data_url(png: bytes) -> str:

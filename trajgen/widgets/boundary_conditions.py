@@ -8,6 +8,7 @@ import numpy as np
 
 from .artists import place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_message, slider
+from .limits import hold_square, hold_view
 from .models.boundary_conditions import boundary_conditions_frame
 
 ARROW = 1.2  # heading arrow length on the floor [m]
@@ -109,19 +110,17 @@ class BoundaryConditions(InteractiveFigure):
             return
         self.v_ends.set_offsets([[0.0, frame["start"][3]], [frame["T"], frame["goal"][3]]])
         self._frame_floor(np.column_stack([frame["x"], frame["y"]]))
-        self.ax_xy.set_xlim(0, frame["T"])
+        hold_view(self.ax_xy, x=(0, frame["T"]))
         for a, ys in ((self.ax_xy, np.r_[frame["x"], frame["y"]]), (self.ax_v, frame["V"])):
             lo, hi = min(float(ys.min()), 0.0), float(ys.max())
             pad = 0.08 * max(hi - lo, 0.5)
-            a.set_ylim(lo - pad, hi + pad)
+            hold_view(a, y=(lo - pad, hi + pad))
 
     def _frame_floor(self, pts):
         """A square view (no jumps while dragging) that holds the curve and both robots."""
         lo = np.minimum(pts.min(axis=0) - 1.0, -HALF_SPAN)
         hi = np.maximum(pts.max(axis=0) + 1.0, HALF_SPAN)
-        centre, half = (lo + hi) / 2, (hi - lo).max() / 2
-        self.ax_map.set_xlim(centre[0] - half, centre[0] + half)
-        self.ax_map.set_ylim(centre[1] - half, centre[1] + half)
+        hold_square(self.ax_map, lo, hi)
 
     def readout_html(self, frame):
         if frame["message"]:

@@ -7,6 +7,7 @@ import html
 import numpy as np
 
 from .base import COLORS, InteractiveFigure, add_message, show_message, slider
+from .limits import hold_view
 from .models.cubic_explorer import cubic_explorer_frame
 
 
@@ -43,7 +44,10 @@ class CubicExplorer(InteractiveFigure):
         self.ends_v = self.ax_v.scatter([], [], color=COLORS["black"], zorder=3)
         self.ax_x.set(xlabel="t [s]", ylabel="x [m]", title="position x(t)")
         self.ax_v.set(xlabel="t [s]", ylabel="ẋ [m/s]", title="velocity ẋ(t)")
+        # one time axis for every T: a longer T is seen as the same fit stretched out
+        t_max = self.controls["T"].max
         for ax in (self.ax_x, self.ax_v):
+            ax.set_xlim(0, t_max)
             ax.grid(alpha=0.3)
             ax.axhline(0, color=COLORS["grey"], lw=0.8)
         self.coeff_text = self.ax_x.text(
@@ -68,8 +72,7 @@ class CubicExplorer(InteractiveFigure):
         for ax, y in ((self.ax_x, x), (self.ax_v, v)):
             lo, hi = float(y.min()), float(y.max())
             pad = 0.1 * max(hi - lo, 1.0)
-            ax.set_xlim(0, t[-1])
-            ax.set_ylim(lo - pad, hi + pad)
+            hold_view(ax, y=(lo - pad, hi + pad))
 
     def readout_html(self, frame):
         if frame["message"]:

@@ -7,6 +7,7 @@ import html
 import numpy as np
 
 from .base import COLORS, InteractiveFigure, add_message, log_slider, show_message, slider
+from .limits import hold_view
 from .models.effort_tradeoff import effort_tradeoff_frame
 
 #: Exponents of the weight slider: w from 10**W_EXP[0] to 10**W_EXP[1] [s^4].
@@ -87,15 +88,13 @@ class EffortTradeoff(InteractiveFigure):
             f"w·E = {f['w'] * f['effort']:8.3f}\n  L = {f['tracking']:8.3f}\n"
             f"max|u| = {f['peak_u']:6.2f}"
         )
-        for ax in (self.ax_x, self.ax_v, self.ax_u):
-            ax.set_xlim(0, T)
-        self.ax_x.set_ylim(-0.05, max(1.1, 1.05 * float(f["x"].max())))
         vtop = max(float(f["v"].max()), float(f["v_ref"].max()))
-        self.ax_v.set_ylim(min(-0.05 * vtop, 1.1 * float(f["v"].min())), 1.1 * vtop)
         ulo = min(float(u.min()), -f["u_ref_peak"])
         uhi = max(float(u.max()), f["u_ref_peak"])
         pad = 0.08 * (uhi - ulo)
-        self.ax_u.set_ylim(ulo - pad, uhi + pad)
+        hold_view(self.ax_x, x=(0, T), y=(-0.05, max(1.1, 1.05 * float(f["x"].max()))))
+        hold_view(self.ax_v, x=(0, T), y=(min(-0.05 * vtop, 1.1 * float(f["v"].min())), 1.1 * vtop))
+        hold_view(self.ax_u, x=(0, T), y=(ulo - pad, uhi + pad))
 
     def readout_html(self, f):
         if f["message"]:

@@ -48,7 +48,14 @@ class FlatnessExplorer(InteractiveFigure):
         )
         (self.path_line,) = self.ax.plot([], [], color=COLORS["grey"], lw=2, label="z(t) = (x, y)")
         self.circle = Circle(
-            (0, 0), 1, fill=False, color=COLORS["sky"], lw=2, ls="--", label="curvature circle"
+            (0, 0),
+            1,
+            fill=False,
+            color=COLORS["sky"],
+            lw=2,
+            ls="--",
+            label="curvature circle",
+            zorder=2,  # over the grid like the lines; a moving patch under it redraws the axes
         )
         self.ax.add_patch(self.circle)
         (self.centre_dot,) = self.ax.plot([], [], "+", color=COLORS["sky"], ms=10, mew=2)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .artists import place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, show_message, slider
+from .limits import hold_view
 from .models.pipeline_explorer import GOAL, OMEGA_MAX, START, V_MAX, pipeline_explorer_frame
 
 #: The omega panel is clipped here [rad/s]: near-stops make the turn rate spike without bound.
@@ -67,6 +68,8 @@ class PipelineExplorer(InteractiveFigure):
             a.axvline(0, color=COLORS["grey"], lw=1, ls=":") for a in (ax["V"], ax["omega"])
         ]
         self.ax_v.set(ylabel="V [m/s]", title="speed and turn rate against the limits")
+        for a in (self.ax_v, self.ax_w):  # one time axis for every T: stretching is seen as such
+            a.set_xlim(0, self.controls["T"].max)
         self.ax_w.set(xlabel="t [s]", ylabel="ω [rad/s]")
         self.ax_v.tick_params(labelbottom=False)
         for a in (self.ax_v, self.ax_w):
@@ -84,7 +87,6 @@ class PipelineExplorer(InteractiveFigure):
             for line in (self.mid_dot, self.v_peak, self.w_peak):
                 line.set_data([], [])
             return
-        T = frame["T"]
         for (x, y, th), robot in zip(frame["ends"], (self.start_robot, self.goal_robot)):
             place_robot(robot, x, y, th)
         mid = frame["mid"]
@@ -95,15 +97,14 @@ class PipelineExplorer(InteractiveFigure):
         self.v_peak.set_data([pk["t_V"]], [pk["V"]])
         w = np.interp(pk["t_omega"], s["t"], s["omega"]) if np.isfinite(pk["omega"]) else np.nan
         self.w_peak.set_data([pk["t_omega"]], [w])
-        # Equal aspect with data limits: the panel keeps its size, the view fits path and robots.
+        # Equal aspect with data limits: the panel keeps its size, the view holds path and robots.
         self.ax_p.relim()
-        self.ax_p.autoscale_view()
-        for a in (self.ax_v, self.ax_w):
-            a.set_xlim(0, T)
-        self.ax_v.set_ylim(0, 1.15 * max(pk["V"], V_MAX))
+        box = self.ax_p.dataLim
+        hold_view(self.ax_p, x=(box.x0, box.x1), y=(box.y0, box.y1))
         top = OMEGA_MAX if not np.isfinite(pk["omega"]) else max(pk["omega"], OMEGA_MAX)
         top = min(1.15 * top, OMEGA_CLIP)
-        self.ax_w.set_ylim(-top, top)
+        hold_view(self.ax_v, y=(0, 1.15 * max(pk["V"], V_MAX)))
+        hold_view(self.ax_w, y=(-top, top))
 
     def readout_html(self, frame):
         if frame["T"] is None:

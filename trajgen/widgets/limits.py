@@ -1,0 +1,94 @@
+"""Axis limits that hold still while a slider is dragged.
+
+Refitting the limits to the data on every change makes the axes jitter under the hand and forces
+a full redraw (every tick label moves). Instead the limits stay as they are while the data fit
+inside them and fill a good part of them, and otherwise jump once to round numbers around the
+data.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: The data must span at least this share of held limits, or the view is refitted.
+FILL = 0.5
+#: On a refit, room added beyond the side the data grew past, so that a steady drag in one
+#: direction refits every 25 % of growth, not on every change.
+HEADROOM = 0.25
+
+
+def _round_step(span: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten that is at least ``span``."""
+    e = 10.0 ** math.floor(math.log10(span))
+    return next(m * e for m in (1, 2, 2.5, 5, 10) if m * e >= span * (1 - 1e-12))
+
+
+def _contains(current, lo, hi, fill) -> bool:
+    c0, c1 = sorted(float(c) for c in current)
+    return c0 <= lo and hi <= c1 and hi - lo >= fill * (c1 - c0)
+
+
+def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[float, float]:
+    """Limits for data spanning ``[lo, hi]``, given the ``current`` limits.
+
+    The current limits are kept while they contain ``[lo, hi]`` and the data span at least
+    ``fill`` of them. Otherwise ``[lo, hi]`` is widened by :data:`HEADROOM` on each side the
+    data left the current limits through (but not across zero), then outward to multiples of
+    a round step (a tenth of the span, rounded up to 1, 2, 2.5 or 5 times a power of ten). The
+    data then fill at least 1 / (1.25 + 0.5) = 0.57 of the new limits, so a refit is never
+    followed by another until the data change again.
+    """
+    lo, hi = float(lo), float(hi)
+    if not hi > lo:
+        lo, hi = lo - 0.5, hi + 0.5
+    if _contains(current, lo, hi, fill):
+        c0, c1 = sorted(float(c) for c in current)
+        return c0, c1
+    c0, c1 = sorted(float(c) for c in current)
+    span = hi - lo
+    # room is never added across zero: a speed that is never negative gets no negative axis
+    if hi > c1:
+        hi = min(hi + HEADROOM * span, 0.0) if hi <= 0 else hi + HEADROOM * span
+    if lo < c0:
+        lo = max(lo - HEADROOM * span, 0.0) if lo >= 0 else lo - HEADROOM * span
+    step = _round_step((hi - lo) / 10)
+    return math.floor(lo / step) * step, math.ceil(hi / step) * step
+
+
+def hold_view(ax, x=None, y=None) -> None:
+    """Apply :func:`hold_limits` to ``ax``: ``x`` and ``y`` are the data's (lo, hi), if given.
+
+    An equal-aspect axes that adjusts its data limits keeps autoscaling (fixing both limits
+    would fight the aspect): it is held while the data lie inside and fill one direction well,
+    and otherwise autoscaled to the data it holds.
+    """
+    if ax.get_aspect() != "auto" and ax.get_adjustable() == "datalim":
+        (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+        inside = x0 <= x[0] and x[1] <= x1 and y0 <= y[0] and y[1] <= y1
+        if not (inside and max((x[1] - x[0]) / (x1 - x0), (y[1] - y[0]) / (y1 - y0)) >= FILL):
+            ax.autoscale_view()
+        return
+    if x is not None:
+        ax.set_xlim(*hold_limits(ax.get_xlim(), *x))
+    if y is not None:
+        ax.set_ylim(*hold_limits(ax.get_ylim(), *y))
+
+
+def hold_square(ax, lo, hi, fill: float = FILL) -> None:
+    """A square view of ``ax`` holding the box ``lo = (x0, y0)`` .. ``hi = (x1, y1)``.
+
+    Kept while the box lies inside and its larger side spans at least ``fill`` of the view;
+    otherwise centred on the box with a half-width rounded up to a round step.
+    """
+    (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+    need = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
+    inside = x0 <= lo[0] and hi[0] <= x1 and y0 <= lo[1] and hi[1] <= y1
+    if inside and 2 * need >= fill * max(x1 - x0, y1 - y0):
+        return
+    step = _round_step(need / 5)
+    half = math.ceil(need / step) * step
+    cx = round((lo[0] + hi[0]) / 2 / step) * step
+    cy = round((lo[1] + hi[1]) / 2 / step) * step
+    half += max(abs(cx - (lo[0] + hi[0]) / 2), abs(cy - (lo[1] + hi[1]) / 2))
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
