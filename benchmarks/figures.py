@@ -7,6 +7,7 @@ this process with the Agg renderer and the same PNG encoding the kernel uses.
 from __future__ import annotations
 
 import asyncio
+import gc
 import time
 
 import numpy as np
@@ -98,6 +99,7 @@ def burst(fig: InteractiveFigure, naive: bool, n: int = 60, rate: float = 60.0):
 def run() -> list[dict]:
     rows = []
     for cls in figure_classes():
+        gc.collect()  # each figure starts clean, as in its own chapter's kernel
         fig = cls()
         whole = fig.blitter.full_draws
         inplace, rebuilt = update_times(fig)
@@ -116,15 +118,15 @@ def run() -> list[dict]:
                 "met": base / med >= 2,
             }
         )
-        # the last change lands at a random point of a draw: the median of three bursts
-        runs = [burst(fig, naive=False) for _ in range(3)]
+        # the last change lands at a random point of a draw: the median of five bursts
+        runs = [burst(fig, naive=False) for _ in range(5)]
         lat, draws = float(np.median([r[0] for r in runs])), max(r[1] for r in runs)
         nlat, ndraws = burst(cls(), naive=True)
         rows.append(
             {
                 "group": "figures",
                 "what": f"{cls.__name__}: burst of 60 at 60/s, final value shown after "
-                "(median of 3)",
+                "(median of 5)",
                 "value": f"{lat * 1e3:.0f} ms, {draws} draws",
                 "baseline": f"naive: {nlat * 1e3:.0f} ms, {ndraws} draws",
                 "ratio": nlat / max(lat, 1e-3),
