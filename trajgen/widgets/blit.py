@@ -33,18 +33,21 @@ def encode_png(canvas) -> bytes:
     return buf.getvalue()
 
 
+def _is_furniture(ax: Axes, a) -> bool:
+    """The axes' own patch, spines and axis objects: they change only with its limits."""
+    return a is ax.patch or isinstance(a, Axis) or a in ax.spines.values()
+
+
 def _axes_children(ax: Axes) -> list:
     """What ``Axes.draw`` draws after the patch, in its order (by zorder, stable): without
     spines when the frame is off, without the axis objects when the axis is off."""
-    spines = set(ax.spines.values()) if ax.axison and ax.get_frame_on() else set()
+    framed = ax.axison and ax.get_frame_on()
     kids = [
         a
         for a in ax.get_children()
-        if a is not ax.patch
-        and (a in spines or a not in ax.spines.values())
-        and (ax.axison or not isinstance(a, Axis))
+        if not _is_furniture(ax, a) or (ax.axison if isinstance(a, Axis) else framed)
     ]
-    return sorted(kids, key=_zorder)
+    return sorted((a for a in kids if a is not ax.patch), key=_zorder)
 
 
 def _figure_children(fig: Figure) -> list:
@@ -81,8 +84,7 @@ class Blitter:
         :meth:`_layout_key` watches."""
         out = []
         for ax in self.fig.axes:
-            furniture = {ax.patch, *ax.spines.values()}
-            out += [a for a in ax.get_children() if a not in furniture and not isinstance(a, Axis)]
+            out += [a for a in ax.get_children() if not _is_furniture(ax, a)]
         out += [a for a in self.fig.get_children() if a is not self.fig.patch]
         return [a for a in out if not isinstance(a, Axes)]
 

@@ -23,9 +23,12 @@ def _round_step(span: float) -> float:
     return next(m * e for m in (1, 2, 2.5, 5, 10) if m * e >= span * (1 - 1e-12))
 
 
-def _contains(current, lo, hi, fill) -> bool:
-    c0, c1 = sorted(float(c) for c in current)
-    return c0 <= lo and hi <= c1 and hi - lo >= fill * (c1 - c0)
+def _box_held(ax, lo, hi, fill: float) -> bool:
+    """Whether the view of ``ax`` holds the box ``lo``..``hi`` and the box fills at least
+    ``fill`` of it in one direction (the direction an equal aspect does not widen)."""
+    (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+    inside = x0 <= lo[0] and hi[0] <= x1 and y0 <= lo[1] and hi[1] <= y1
+    return inside and max((hi[0] - lo[0]) / (x1 - x0), (hi[1] - lo[1]) / (y1 - y0)) >= fill
 
 
 def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[float, float]:
@@ -41,10 +44,9 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
     lo, hi = float(lo), float(hi)
     if not hi > lo:
         lo, hi = lo - 0.5, hi + 0.5
-    if _contains(current, lo, hi, fill):
-        c0, c1 = sorted(float(c) for c in current)
-        return c0, c1
     c0, c1 = sorted(float(c) for c in current)
+    if c0 <= lo and hi <= c1 and hi - lo >= fill * (c1 - c0):
+        return c0, c1
     span = hi - lo
     # room is never added across zero: a speed that is never negative gets no negative axis
     if hi > c1:
@@ -63,9 +65,7 @@ def hold_view(ax, x=None, y=None) -> None:
     and otherwise autoscaled to the data it holds.
     """
     if ax.get_aspect() != "auto" and ax.get_adjustable() == "datalim":
-        (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
-        inside = x0 <= x[0] and x[1] <= x1 and y0 <= y[0] and y[1] <= y1
-        if not (inside and max((x[1] - x[0]) / (x1 - x0), (y[1] - y[0]) / (y1 - y0)) >= FILL):
+        if not _box_held(ax, (x[0], y[0]), (x[1], y[1]), FILL):
             ax.autoscale_view()
         return
     if x is not None:
@@ -80,11 +80,9 @@ def hold_square(ax, lo, hi, fill: float = FILL) -> None:
     Kept while the box lies inside and its larger side spans at least ``fill`` of the view;
     otherwise centred on the box with a half-width rounded up to a round step.
     """
-    (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
-    need = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
-    inside = x0 <= lo[0] and hi[0] <= x1 and y0 <= lo[1] and hi[1] <= y1
-    if inside and 2 * need >= fill * max(x1 - x0, y1 - y0):
+    if _box_held(ax, lo, hi, fill):
         return
+    need = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
     step = _round_step(need / 5)
     half = math.ceil(need / step) * step
     cx = round((lo[0] + hi[0]) / 2 / step) * step
