@@ -54,7 +54,8 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
     if lo < c0:
         lo = max(lo - HEADROOM * span, 0.0) if lo >= 0 else lo - HEADROOM * span
     step = _round_step((hi - lo) / 10)
-    return math.floor(lo / step) * step, math.ceil(hi / step) * step
+    # min/max: a multiple of the step may round to just inside the data (17 * 0.2 > 3.4)
+    return min(math.floor(lo / step) * step, lo), max(math.ceil(hi / step) * step, hi)
 
 
 def hold_view(ax, x=None, y=None) -> None:
@@ -84,7 +85,7 @@ def hold_square(ax, lo, hi, fill: float = FILL) -> None:
         return
     need = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
     step = _round_step(need / 5)
-    half = math.ceil(need / step) * step
+    half = max(math.ceil(need / step) * step, need)
     cx = round((lo[0] + hi[0]) / 2 / step) * step
     cy = round((lo[1] + hi[1]) / 2 / step) * step
     half += max(abs(cx - (lo[0] + hi[0]) / 2), abs(cy - (lo[1] + hi[1]) / 2))
