@@ -35,8 +35,8 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
     """Limits for data spanning ``[lo, hi]``, given the ``current`` limits.
 
     The current limits are kept while they contain ``[lo, hi]`` and the data span at least
-    ``fill`` of them. Otherwise ``[lo, hi]`` is widened by :data:`HEADROOM` on each side the
-    data left the current limits through (but not across zero), then outward to multiples of
+    ``fill`` of them. Otherwise ``[lo, hi]`` is widened by :data:`HEADROOM` on the side the
+    data left the current limits by, if only one (and not across zero), then outward to multiples of
     a round step (a tenth of the span, rounded up to 1, 2, 2.5 or 5 times a power of ten). The
     data then fill at least 1 / (1.25 + 0.5) = 0.57 of the new limits, so a refit is never
     followed by another until the data change again.
@@ -47,12 +47,13 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
     c0, c1 = sorted(float(c) for c in current)
     if c0 <= lo and hi <= c1 and hi - lo >= fill * (c1 - c0):
         return c0, c1
-    span = hi - lo
-    # room is never added across zero: a speed that is never negative gets no negative axis
-    if hi > c1:
-        hi = min(hi + HEADROOM * span, 0.0) if hi <= 0 else hi + HEADROOM * span
-    if lo < c0:
-        lo = max(lo - HEADROOM * span, 0.0) if lo >= 0 else lo - HEADROOM * span
+    room = HEADROOM * (hi - lo)
+    # room only for data that left by one side (a drag; leaving by both is a jump), and never
+    # across zero: a speed that is never negative gets no negative axis
+    if hi > c1 and lo >= c0:
+        hi = min(hi + room, 0.0) if hi <= 0 else hi + room
+    elif lo < c0 and hi <= c1:
+        lo = max(lo - room, 0.0) if lo >= 0 else lo - room
     step = _round_step((hi - lo) / 10)
     # min/max: a multiple of the step may round to just inside the data (17 * 0.2 > 3.4)
     return min(math.floor(lo / step) * step, lo), max(math.ceil(hi / step) * step, hi)
