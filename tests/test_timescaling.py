@@ -92,7 +92,11 @@ def test_retime_coeffs_scales_the_dth_derivative_by_k_to_the_minus_d():
         (lambda: timing_law(0.5, 0), ValueError, r"`T` must be positive; got 0\.0"),
         (lambda: timing_law(0.5, 1, "linear"), ValueError, r"`law` must be one of \['cubic', "),
         (lambda: retime(HOMEWORK, -2), ValueError, r"`k` must be positive; got -2\.0"),
-        (lambda: retime([1, 2], 2), TypeError, r"`traj` must be a UnicycleTrajectory; got list"),
+        (
+            lambda: retime([1, 2], 2),
+            TypeError,
+            r"`traj` must be a UnicycleTrajectory or another PiecewisePolynomial; got list",
+        ),
         (lambda: required_stretch(HOMEWORK, 0, 1), ValueError, r"`v_max` must be positive"),
         (lambda: required_stretch(HOMEWORK, 1, np.inf), ValueError, r"`omega_max` must be finite"),
         (lambda: retime_coeffs([], 2), ValueError, r"`coeffs` must be a non-empty array"),

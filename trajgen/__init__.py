@@ -2,33 +2,34 @@
 
 Core modules use numpy and scipy only; figures live in :mod:`trajgen.widgets`.
 Polynomial coefficients are always in increasing powers (``a0 + a1 t + ...``).
+The Examples in the docstrings assume ``import numpy as np`` and ``from trajgen import *``;
+the test suite runs them.
 """
 
+from .direct import DirectSolution, direct_min_effort, effort_cost
 from .flatness import (
+    V_SINGULAR,
     FlatnessSingularity,
+    NoMotionError,
     UnicycleState,
     UnicycleTrajectory,
+    ViaPointError,
     flat_to_state_input,
     plan_unicycle,
     pose_to_flat,
 )
-from .optimization import (
-    DirectSolution,
-    PiecewisePolynomial,
-    direct_min_effort,
-    effort_cost,
-    kkt_solve,
-    min_derivative_trajectory,
-    snap_cost_matrix,
-)
+from .piecewise import PiecewisePolynomial
 from .polynomial import (
     boundary_coeffs,
     boundary_matrix,
     cubic_coeffs,
+    derivative_cost_matrix,
     poly_deriv,
     poly_eval,
     quintic_coeffs,
+    snap_cost_matrix,
 )
+from .splines import kkt_solve, min_derivative_trajectory
 from .timescaling import (
     LimitReport,
     check_limits,
@@ -59,16 +60,20 @@ __all__ = [
     "Disturbance",
     "FlatnessSingularity",
     "LimitReport",
+    "NoMotionError",
     "PiecewisePolynomial",
     "Rollout",
     "TrackingController",
     "UnicycleState",
     "UnicycleTrajectory",
+    "V_SINGULAR",
+    "ViaPointError",
     "boundary_coeffs",
     "boundary_matrix",
     "check_limits",
     "compare_open_closed",
     "cubic_coeffs",
+    "derivative_cost_matrix",
     "direct_min_effort",
     "effort_cost",
     "flat_to_state_input",

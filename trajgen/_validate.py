@@ -36,6 +36,16 @@ def nonnegative(name: str, value) -> float:
     return value
 
 
+def integer(name: str, value, minimum: int | None = None) -> int:
+    """Return ``value`` as an int (not a bool), at least ``minimum`` when one is given."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"`{name}` must be an integer; got {type(value).__name__} {value!r}")
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise ValueError(f"`{name}` must be >= {minimum}; got {value}")
+    return value
+
+
 def finite_array(name: str, value, *, ndim: int | None = None, shape=None) -> np.ndarray:
     """Return ``value`` as a float array whose entries are all finite.
 

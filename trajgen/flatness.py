@@ -7,8 +7,10 @@ first two derivatives by algebra (lesson, chapter 4)::
     theta = atan2(yd, xd)
     omega = (xd*ydd - yd*xdd) / (xd^2 + yd^2)
 
-Both ``theta`` and ``omega`` are undefined where ``V = 0``; the functions here detect that and
-raise :class:`FlatnessSingularity` instead of returning NaN or rounding noise like 1e15.
+Both ``theta`` and ``omega`` are undefined where the robot stops. "Stopped" means
+``V < V_SINGULAR`` everywhere in the library; what happens there is the caller's choice
+(``at_rest``): raise :class:`FlatnessSingularity` (the default, for computation) or return NaN
+heading and turn rate (for plots), never rounding noise like 1e15.
 """
 
 from __future__ import annotations
@@ -17,18 +19,30 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import finite_array, nonnegative, positive, real
-from .polynomial import boundary_coeffs, poly_eval
+from ._validate import choice, finite_array, nonnegative, positive, real
+from .piecewise import PiecewisePolynomial
+from .polynomial import boundary_coeffs
 
-#: Speeds below this [m/s] count as stopped: theta and omega are not defined there.
+#: Speeds below this [m/s] count as stopped: theta and omega are not defined there. Far above
+#: the rounding noise of a speed that should be zero (1e-16), far below any real speed.
 V_SINGULAR = 1e-6
+#: What the flatness map does where the robot stops: raise, or NaN heading and turn rate.
+AT_REST = ("raise", "nan")
 
 
 class FlatnessSingularity(ValueError):
     """The speed is (numerically) zero, so heading and turn rate cannot be recovered."""
 
 
-def flat_to_state_input(xd, yd, xdd, ydd, *, v_min: float = V_SINGULAR):
+class NoMotionError(ValueError):
+    """Start equals goal and both speeds are zero: the robot never moves, so it has no heading."""
+
+
+class ViaPointError(ValueError):
+    """The via point coincides with the start or the goal position."""
+
+
+def flat_to_state_input(xd, yd, xdd, ydd, *, v_min: float = V_SINGULAR, at_rest: str = "raise"):
     """Recover heading, speed and turn rate of the unicycle from flat-output derivatives.
 
     Parameters
@@ -38,7 +52,10 @@ def flat_to_state_input(xd, yd, xdd, ydd, *, v_min: float = V_SINGULAR):
     xdd, ydd : float or array_like
         Second derivatives [m/s^2]. All four broadcast together.
     v_min : float
-        Speeds below this [m/s] raise :class:`FlatnessSingularity`.
+        Speeds below this [m/s] count as stopped.
+    at_rest : {"raise", "nan"}
+        Where the robot is stopped: raise :class:`FlatnessSingularity`, or return NaN for
+        theta and omega there (V is still returned).
 
     Returns
     -------
@@ -52,22 +69,39 @@ def flat_to_state_input(xd, yd, xdd, ydd, *, v_min: float = V_SINGULAR):
     Raises
     ------
     FlatnessSingularity
-        Where ``V < v_min``: theta = atan2(0, 0) and omega = 0/0 are undefined.
+        With ``at_rest="raise"``, where ``V < v_min``: theta = atan2(0, 0) and omega = 0/0 are
+        undefined.
+
+    Examples
+    --------
+    Driving north-east at sqrt(2) m/s while turning left:
+
+    >>> theta, V, omega = flat_to_state_input(1.0, 1.0, -1.0, 1.0)
+    >>> round(theta, 6), round(V, 6), round(omega, 6)
+    (0.785398, 1.414214, 1.0)
+
+    A stop raises, unless NaN is asked for:
+
+    >>> flat_to_state_input([1.0, 0.0], [0.0, 0.0], 0.0, 1.0, at_rest="nan")
+    (array([ 0., nan]), array([1., 0.]), array([ 1., nan]))
     """
+    choice("at_rest", at_rest, AT_REST)
     xd, yd, xdd, ydd = np.broadcast_arrays(
         *(finite_array(n, v) for n, v in zip(("xd", "yd", "xdd", "ydd"), (xd, yd, xdd, ydd)))
     )
     V2 = xd * xd + yd * yd
     V = np.sqrt(V2)
-    if np.any(V < v_min):
-        where = np.flatnonzero(np.atleast_1d(V) < v_min)
+    stopped = V < v_min
+    if at_rest == "raise" and np.any(stopped):
+        where = np.flatnonzero(np.atleast_1d(stopped))
         raise FlatnessSingularity(
             f"speed V = {np.atleast_1d(V)[where[0]]:.3g} m/s is below v_min = {v_min:g} "
             f"at {len(where)} of {V.size} points (first index {where[0]}): heading and turn rate "
             "are undefined when the robot stops; keep V > 0 or split the trajectory there"
         )
-    theta = np.arctan2(yd, xd)
-    omega = (xd * ydd - yd * xdd) / V2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        theta = np.where(stopped, np.nan, np.arctan2(yd, xd))
+        omega = np.where(stopped, np.nan, (xd * ydd - yd * xdd) / V2)
     if theta.ndim == 0:
         return float(theta), float(V), float(omega)
     return theta, V, omega
@@ -82,6 +116,14 @@ def pose_to_flat(x, y, theta, V):
     -------
     ndarray, shape (2, 2)
         ``[[x, y], [xd, yd]]``: position row, then velocity row.
+
+    Examples
+    --------
+    Heading north at 2 m/s from (1, 0):
+
+    >>> np.round(pose_to_flat(1.0, 0.0, np.pi / 2, 2.0), 12)
+    array([[1., 0.],
+           [0., 2.]])
     """
     x, y, theta = real("x", x), real("y", y), real("theta", theta)
     V = nonnegative("V", V)
@@ -104,8 +146,12 @@ class UnicycleState:
     omega: np.ndarray
 
 
-class UnicycleTrajectory:
+class UnicycleTrajectory(PiecewisePolynomial):
     """Piecewise-polynomial flat outputs ``x(t), y(t)`` with the unicycle's state and inputs.
+
+    A :class:`~trajgen.piecewise.PiecewisePolynomial` with two coordinates, (x, y): ``traj(t,
+    k)`` (or its alias ``traj.flat(t, k)``) is the k-th derivative of the position, and
+    :meth:`evaluate` adds heading, speed and turn rate by flatness.
 
     Parameters
     ----------
@@ -114,23 +160,20 @@ class UnicycleTrajectory:
     coeffs : array_like, shape (n_seg, n_coeffs, 2)
         Per segment, coefficients in increasing powers of the *local* time ``t - breaks[i]``;
         last axis is (x, y).
+
+    Examples
+    --------
+    A straight run along x at 1 m/s for 2 s:
+
+    >>> traj = UnicycleTrajectory([0.0, 2.0], [[[0.0, 0.0], [1.0, 0.0]]])
+    >>> traj(1.0)
+    array([1., 0.])
+    >>> s = traj.evaluate(1.0)
+    >>> s.x, s.theta, s.V, s.omega
+    (1.0, 0.0, 1.0, 0.0)
     """
 
-    def __init__(self, breaks, coeffs):
-        self.breaks = finite_array("breaks", breaks, ndim=1)
-        self.coeffs = finite_array("coeffs", coeffs, ndim=3)
-        if len(self.breaks) != len(self.coeffs) + 1 or self.coeffs.shape[2] != 2:
-            raise ValueError(
-                f"`coeffs` must have shape ({len(self.breaks) - 1}, n, 2) for "
-                f"{len(self.breaks)} breaks; got {self.coeffs.shape}"
-            )
-        if self.breaks[0] != 0 or np.any(np.diff(self.breaks) <= 0):
-            raise ValueError(f"`breaks` must start at 0 and increase; got {self.breaks.tolist()}")
-
-    @property
-    def T(self) -> float:
-        """Duration [s]."""
-        return float(self.breaks[-1])
+    dim = 2
 
     @property
     def ax(self) -> np.ndarray:
@@ -143,31 +186,33 @@ class UnicycleTrajectory:
         return self.coeffs[0, :, 1]
 
     def flat(self, t, derivative: int = 0) -> np.ndarray:
-        """The ``derivative``-th derivative of (x, y) at ``t``; shape ``np.shape(t) + (2,)``."""
-        t = finite_array("t", t)
-        if np.any(t < -1e-12) or np.any(t > self.T * (1 + 1e-12)):
-            raise ValueError(
-                f"`t` must lie in [0, T] = [0, {self.T:g}]; got {t.min():g}..{t.max():g}"
-            )
-        seg = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, len(self.coeffs) - 1)
-        out = np.empty(t.shape + (2,))
-        for i in np.unique(seg):
-            m = seg == i
-            out[m] = poly_eval(self.coeffs[i], t[m] - self.breaks[i], derivative)
-        return out
+        """The ``derivative``-th derivative of (x, y) at ``t``: ``traj(t, derivative)``.
 
-    def evaluate(self, t, *, v_min: float = V_SINGULAR) -> UnicycleState:
+        Returns
+        -------
+        ndarray, shape ``np.shape(t) + (2,)``
+        """
+        return self(t, derivative)
+
+    def evaluate(self, t, *, v_min: float = V_SINGULAR, at_rest: str = "raise") -> UnicycleState:
         """Flat outputs and recovered ``theta, V, omega`` at time(s) ``t`` in [0, T].
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) [s]; a scalar gives plain floats.
+        v_min, at_rest
+            As in :func:`flat_to_state_input`.
 
         Raises
         ------
         FlatnessSingularity
-            If the speed vanishes at a requested time.
+            If the speed vanishes at a requested time and ``at_rest="raise"``.
         """
         t = np.asarray(t, dtype=float)
-        p, v, a = (self.flat(t, k) for k in range(3))
+        p, v, a = (self(t, k) for k in range(3))
         theta, V, omega = flat_to_state_input(
-            v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min
+            v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min, at_rest=at_rest
         )
         fields = dict(
             t=t,
@@ -185,9 +230,47 @@ class UnicycleTrajectory:
             fields = {k: float(val) for k, val in fields.items()}
         return UnicycleState(**fields)
 
-    def sample(self, n: int = 401) -> UnicycleState:
+    def sample(self, n: int = 401, **kwargs) -> UnicycleState:
         """:meth:`evaluate` on ``n`` evenly spaced times covering [0, T]."""
-        return self.evaluate(np.linspace(0.0, self.T, n))
+        return self.evaluate(np.linspace(0.0, self.T, n), **kwargs)
+
+    def slowest(self) -> tuple[float, float]:
+        """Lowest speed [m/s] inside (0, T) and when [s], exactly.
+
+        On each piece the squared speed is a polynomial, so its interior minima are among the
+        real roots of its derivative; the inner knots are candidates too. The two ends are not
+        (their speeds are the boundary conditions).
+
+        Returns
+        -------
+        V, t : float
+            NaN, NaN when the speed has no minimum inside (it only rises or only falls).
+
+        Examples
+        --------
+        Out at 1 m/s along +x and back at 1 m/s along -x: the robot stops half-way.
+
+        >>> traj = plan_unicycle((0, 0, 0, 1), (0, 0, np.pi, 1), 4.0)
+        >>> V, t = traj.slowest()
+        >>> round(V, 9), round(t, 9)
+        (0.0, 2.0)
+        """
+        P = np.polynomial.Polynomial
+        cand_t, cand_v2 = [], []
+        for i, (t0, h) in enumerate(zip(self.breaks[:-1], self.durations)):
+            v2 = P(self.coeffs[i, :, 0]).deriv() ** 2 + P(self.coeffs[i, :, 1]).deriv() ** 2
+            r = v2.deriv().roots()
+            tau = np.real(r[(np.abs(np.imag(r)) < 1e-9) & (np.real(r) > 0) & (np.real(r) < h)])
+            cand_t.append(t0 + tau)
+            cand_v2.append(v2(tau))
+        inner = self.breaks[1:-1]
+        cand_t.append(inner)
+        cand_v2.append(np.sum(self(inner, 1) ** 2, axis=-1))
+        t, v2 = np.concatenate(cand_t), np.concatenate(cand_v2)
+        if t.size == 0:
+            return float("nan"), float("nan")
+        i = int(np.argmin(v2))
+        return float(np.sqrt(max(v2[i], 0.0))), float(t[i])
 
     def __repr__(self) -> str:
         return f"UnicycleTrajectory(T={self.T:g}, segments={len(self.coeffs)})"
@@ -221,14 +304,30 @@ def plan_unicycle(start, goal, T, via=None) -> UnicycleTrajectory:
 
     Raises
     ------
+    NoMotionError
+        When start equals goal with zero speed at both ends (the robot would never move, so
+        heading is undefined throughout).
+    ViaPointError
+        When ``via`` coincides with the start or the goal position.
     ValueError
-        On bad arguments, or when start equals goal with zero speed at both ends (the robot
-        would never move, so heading is undefined throughout).
+        On other bad arguments (both errors above are ValueErrors too).
+
+    Examples
+    --------
+    The lesson's homework: (0, 0) to (5, 5), heading south at 0.5 m/s at both ends, in 15 s.
+
+    >>> traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
+    >>> np.allclose(traj.ax, [0, 0, 1 / 15, -2 / 675])
+    True
+    >>> np.allclose(traj.ay, [0, -1 / 2, 1 / 6, -1 / 135])
+    True
+    >>> round(traj.evaluate(7.5).V, 6)
+    0.901388
     """
     start, goal = _check_pose("start", start), _check_pose("goal", goal)
     T = positive("T", T)
     if np.allclose(start[:2], goal[:2]) and start[3] == 0 and goal[3] == 0 and via is None:
-        raise ValueError(
+        raise NoMotionError(
             f"`goal` must differ from `start` when both speeds are 0; got start={start.tolist()}, "
             f"goal={goal.tolist()}: the robot would not move, so its heading is undefined"
         )
@@ -240,7 +339,7 @@ def plan_unicycle(start, goal, T, via=None) -> UnicycleTrajectory:
     d0 = np.linalg.norm(via - b0[0])
     d1 = np.linalg.norm(b1[0] - via)
     if d0 == 0 or d1 == 0:
-        raise ValueError(f"`via` must differ from start and goal positions; got {via.tolist()}")
+        raise ViaPointError(f"`via` must differ from start and goal positions; got {via.tolist()}")
     t_via = T * d0 / (d0 + d1)
     v_via = 0.5 * ((via - b0[0]) / t_via + (b1[0] - via) / (T - t_via))
     bm = np.array([via, v_via])

@@ -6,11 +6,28 @@ Coefficients are always in **increasing** powers, ``a[i]`` multiplies ``t**i`` (
 
 from __future__ import annotations
 
-from math import factorial
+import numbers
 
 import numpy as np
 
-from ._validate import finite_array, positive
+from ._validate import choice, finite_array, integer, positive
+
+#: Cost orders of the minimum-derivative splines: 2 = acceleration, 3 = jerk, 4 = snap.
+ORDERS = {2: "acceleration", 3: "jerk", 4: "snap"}
+
+
+def _falling(j, k):
+    """``j! / (j - k)!`` (0 where j < k): the factor that the k-th derivative puts on ``t^j``."""
+    j = np.asarray(j)
+    out = np.ones(j.shape)
+    for m in range(k):
+        out = out * (j - m)
+    return np.where(j >= k, out, 0.0)
+
+
+def _check_order(order) -> int:
+    """``order`` as an int, or raise unless it is one of :data:`ORDERS`."""
+    return choice("order", integer("order", order), ORDERS)
 
 
 def derivative_row(n_coeffs: int, t: float, order: int) -> np.ndarray:
@@ -32,8 +49,7 @@ def derivative_row(n_coeffs: int, t: float, order: int) -> np.ndarray:
     i = np.arange(n_coeffs)
     row = np.zeros(n_coeffs)
     keep = i >= order
-    falling = np.array([factorial(k) // factorial(k - order) for k in i[keep]], dtype=float)
-    row[keep] = falling * float(t) ** (i[keep] - order)
+    row[keep] = _falling(i[keep], order) * float(t) ** (i[keep] - order)
     return row
 
 
@@ -87,6 +103,54 @@ def boundary_coeffs(start, end, T) -> np.ndarray:
         )
     M = boundary_matrix(len(start), len(end), T)
     return np.linalg.solve(M, np.concatenate([start, end]))
+
+
+def derivative_cost_matrix(T, order: int, n_coeffs: int) -> np.ndarray:
+    """The matrix Q of one segment's cost ``integral_0^T (x^(order)(t))^2 dt = a^T Q a``.
+
+    With ``x(t) = sum_j a_j t^j`` the ``order``-th derivative is ``sum_j f_j a_j t^(j-order)``
+    with ``f_j = j! / (j - order)!``, so ``Q[j, k] = f_j f_k T^p / p`` with
+    ``p = j + k - 2 order + 1`` (and 0 where j or k is below ``order``). Also available as
+    ``snap_cost_matrix``, its name in chapter 7.
+
+    Parameters
+    ----------
+    T : float
+        Segment duration [s], > 0.
+    order : {2, 3, 4}
+        Derivative in the cost: 2 acceleration, 3 jerk, 4 snap.
+    n_coeffs : int
+        Coefficients per segment (degree + 1).
+
+    Returns
+    -------
+    ndarray, shape (n_coeffs, n_coeffs)
+        Symmetric, positive semidefinite; rank ``n_coeffs - order``.
+
+    Examples
+    --------
+    The acceleration cost of a cubic on [0, 1]: only ``a2`` and ``a3`` are penalized.
+
+    >>> derivative_cost_matrix(1.0, 2, 4)
+    array([[ 0.,  0.,  0.,  0.],
+           [ 0.,  0.,  0.,  0.],
+           [ 0.,  0.,  4.,  6.],
+           [ 0.,  0.,  6., 12.]])
+    """
+    T = positive("T", T)
+    order = _check_order(order)
+    if isinstance(n_coeffs, bool) or not isinstance(n_coeffs, numbers.Integral) or n_coeffs < 1:
+        raise ValueError(f"`n_coeffs` must be a positive integer; got {n_coeffs!r}")
+    j = np.arange(n_coeffs)
+    f = _falling(j, order)
+    p = j[:, None] + j[None, :] - 2 * order + 1
+    live = (j[:, None] >= order) & (j[None, :] >= order)
+    ps = np.where(live, p, 1)
+    return np.where(live, np.outer(f, f) * T ** ps.astype(float) / ps, 0.0)
+
+
+#: The name chapter 7 uses: the matrix serves every derivative order, not only snap.
+snap_cost_matrix = derivative_cost_matrix
 
 
 def cubic_coeffs(x0, xdot0, xf, xdotf, T) -> np.ndarray:

@@ -14,6 +14,7 @@ from scipy.optimize import minimize_scalar
 
 from ._validate import choice, finite_array, positive, real
 from .flatness import UnicycleTrajectory
+from .piecewise import PiecewisePolynomial
 
 #: Timing laws s(t) on [0, T] that start and end at rest: name -> (s, sdot, sddot) of u = t/T.
 _LAWS = {
@@ -95,17 +96,41 @@ def retime_coeffs(coeffs, k) -> np.ndarray:
     return c * scale.reshape((-1,) + (1,) * (c.ndim - 1))
 
 
-def retime(traj: UnicycleTrajectory, k) -> UnicycleTrajectory:
+def retime(traj, k):
     """Uniform time stretch: same path, duration ``k * T``; V and omega scale by ``1/k``.
 
-    Note that the boundary speeds scale too (a trajectory that started at 0.5 m/s starts at
-    ``0.5 / k``).
+    Works on any piecewise polynomial (a :class:`~trajgen.UnicycleTrajectory` from
+    :func:`~trajgen.plan_unicycle`, or a spline from :func:`~trajgen.min_derivative_trajectory`)
+    and returns one of the same class. Note that the boundary speeds scale too (a trajectory that
+    started at 0.5 m/s starts at ``0.5 / k``).
+
+    Parameters
+    ----------
+    traj : PiecewisePolynomial
+        The trajectory, ``UnicycleTrajectory`` included.
+    k : float
+        Stretch factor, > 0 (k > 1 is slower).
+
+    Returns
+    -------
+    PiecewisePolynomial
+        Of the class of ``traj``, with breaks ``k * traj.breaks``.
+
+    Examples
+    --------
+    >>> traj = plan_unicycle((0, 0, 0, 1), (4, 0, 0, 1), 4.0)
+    >>> slow = retime(traj, 2.0)
+    >>> slow.T, round(slow.evaluate(4.0).V, 9)
+    (8.0, 0.5)
     """
-    if not isinstance(traj, UnicycleTrajectory):
-        raise TypeError(f"`traj` must be a UnicycleTrajectory; got {type(traj).__name__}")
+    if not isinstance(traj, PiecewisePolynomial):
+        raise TypeError(
+            f"`traj` must be a UnicycleTrajectory or another PiecewisePolynomial; "
+            f"got {type(traj).__name__}"
+        )
     k = positive("k", k)
     coeffs = np.stack([retime_coeffs(c, k) for c in traj.coeffs])
-    return UnicycleTrajectory(traj.breaks * k, coeffs)
+    return traj.with_pieces(traj.breaks * k, coeffs)
 
 
 def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
@@ -149,6 +174,15 @@ class LimitReport:
     def feasible(self) -> bool:
         return self.speed_ok and self.turn_ok
 
+    @property
+    def stretch(self) -> float:
+        """Smallest ``k >= 1`` whose uniform time stretch meets both limits.
+
+        Both V and omega scale by ``1/k``, so ``k = max(1, peak V / v_max, peak |omega| /
+        omega_max)``.
+        """
+        return max(1.0, self.peak_V / self.v_max, self.peak_omega / self.omega_max)
+
 
 def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
     """Peak ``V`` and ``|omega|`` over [0, T] against ``v_max`` [m/s] and ``omega_max`` [rad/s]."""
@@ -161,7 +195,15 @@ def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
 def required_stretch(traj: UnicycleTrajectory, v_max, omega_max) -> float:
     """Smallest ``k >= 1`` such that ``retime(traj, k)`` meets both limits.
 
-    Both V and omega scale by ``1/k``, so ``k = max(1, peak V / v_max, peak |omega| / omega_max)``.
+    Both V and omega scale by ``1/k``, so ``k = max(1, peak V / v_max, peak |omega| / omega_max)``
+    (:attr:`LimitReport.stretch` of :func:`check_limits`).
+
+    Examples
+    --------
+    The homework: the speed limit binds, k = sqrt(13) / 2.
+
+    >>> traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
+    >>> round(required_stretch(traj, v_max=0.5, omega_max=1.0), 6)
+    1.802776
     """
-    r = check_limits(traj, v_max, omega_max)
-    return max(1.0, r.peak_V / r.v_max, r.peak_omega / r.omega_max)
+    return check_limits(traj, v_max, omega_max).stretch

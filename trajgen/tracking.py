@@ -14,16 +14,12 @@ executed three ways on a unicycle that a seeded disturbance pushes each step:
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import finite_array, nonnegative, positive
-from .flatness import UnicycleTrajectory, plan_unicycle
-
-#: Below this speed [m/s] a reference is treated as stopped (heading from the acceleration).
-_V_STOP = 1e-9
+from ._validate import finite_array, integer, nonnegative, positive
+from .flatness import UnicycleTrajectory, _check_pose, flat_to_state_input, plan_unicycle
 
 
 def _steps(T, dt):
@@ -57,19 +53,23 @@ def reference_at(traj, t):
     Returns
     -------
     ndarray, shape (5,)
-        ``(x, y, theta, V, omega)`` [m, m, rad, m/s, rad/s]. Where the speed is zero the
-        heading is that of the acceleration (the direction the robot is about to move) and
-        omega is 0, instead of the undefined 0/0.
+        ``(x, y, theta, V, omega)`` [m, m, rad, m/s, rad/s]. Where the robot is stopped
+        (``V < V_SINGULAR``) the heading is that of the acceleration (the direction the robot
+        is about to move) and omega is 0, instead of the undefined 0/0.
+
+    Examples
+    --------
+    A rest-to-rest move along +y: at t = 0 the robot stands still, facing where it will go.
+
+    >>> traj = plan_unicycle((0, 0, 0, 0), (0, 2, 0, 0), 2.0)
+    >>> x, y, theta, V, omega = reference_at(traj, 0.0)
+    >>> round(theta, 6), V, omega
+    (1.570796, 0.0, 0.0)
     """
     t = min(max(float(t), 0.0), traj.T)
-    p = traj.flat(t, 0)
-    v = traj.flat(t, 1)
-    a = traj.flat(t, 2)
-    V = float(np.hypot(v[0], v[1]))
-    if V > _V_STOP:
-        theta = float(np.arctan2(v[1], v[0]))
-        omega = float((v[0] * a[1] - v[1] * a[0]) / V**2)
-    else:
+    p, v, a = (traj.flat(t, k) for k in range(3))
+    theta, V, omega = flat_to_state_input(v[0], v[1], a[0], a[1], at_rest="nan")
+    if np.isnan(theta):
         theta, omega = float(np.arctan2(a[1], a[0])), 0.0
     return np.array([p[0], p[1], theta, V, omega])
 
@@ -131,12 +131,7 @@ class Disturbance:
     def __post_init__(self):
         object.__setattr__(self, "sigma_xy", nonnegative("sigma_xy", self.sigma_xy))
         object.__setattr__(self, "sigma_theta", nonnegative("sigma_theta", self.sigma_theta))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral):
-            raise TypeError(
-                f"`seed` must be an integer; got {type(self.seed).__name__} {self.seed!r}"
-            )
-        if self.seed < 0:
-            raise ValueError(f"`seed` must be >= 0; got {self.seed}")
+        integer("seed", self.seed, 0)
         bias = finite_array("bias", self.bias, shape=(3,))
         object.__setattr__(self, "bias", tuple(float(b) for b in bias))
 
@@ -416,13 +411,6 @@ def receding_horizon(
     ctrl = _RecedingHorizon(goal, n * h, h, start[3], min_horizon, v_floor)
     run = simulate_unicycle(start[:3], ctrl, T, dt, disturbance)
     return Rollout(t=run.t, poses=run.poses, inputs=run.inputs, pushes=run.pushes, plans=ctrl.plans)
-
-
-def _check_pose(name, pose):
-    pose = finite_array(name, pose, shape=(4,))
-    if pose[3] < 0:
-        raise ValueError(f"`{name}` speed V must be >= 0 (no reversing); got {pose[3]}")
-    return pose
 
 
 @dataclass(frozen=True)

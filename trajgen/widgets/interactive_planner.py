@@ -17,7 +17,7 @@ from matplotlib.lines import Line2D
 
 from .artists import path_segments, place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_message, slider
-from .models.interactive_planner import N_FRAMES, interactive_planner_frame
+from .models.interactive_planner import DEFAULTS, N_FRAMES, interactive_planner_frame
 
 _OK, _BAD = COLORS["blue"], COLORS["vermillion"]
 #: Relative slack on the limits, as in :class:`trajgen.LimitReport` (a speed that equals its
@@ -47,18 +47,19 @@ class InteractivePlanner(InteractiveFigure):
     static_frames = N_FRAMES
 
     def make_controls(self):
+        d = DEFAULTS  # the model's defaults are the sliders' initial values
         c = {}
-        c.update(pose_controls("start", "start", 0.0, 0.0, -90.0))
-        c["start_V"] = slider("start V [m/s]", 0.5, 0.0, 2.0, 0.05)
-        c.update(pose_controls("goal", "goal", 5.0, 5.0, -90.0))
-        c["goal_V"] = slider("goal V [m/s]", 0.5, 0.0, 2.0, 0.05)
-        c["T"] = slider("T [s]", 15.0, 0.0, 60.0, 0.5, ".1f")
-        c["v_max"] = slider("V_max [m/s]", 0.5, 0.1, 3.0, 0.05)
-        c["omega_max"] = slider("ω_max [rad/s]", 1.0, 0.1, 5.0, 0.05)
-        c["via"] = W.Checkbox(value=False, description="via point", indent=False)
-        c["via_x"] = slider("via x", 3.0, -6.0, 6.0)
-        c["via_y"] = slider("via y", 1.5, -6.0, 6.0)
-        c["drive"] = W.Play(value=0, min=0, max=N_FRAMES - 1, step=1, interval=120)
+        c.update(pose_controls("start", "start", d["start_x"], d["start_y"], d["start_theta"]))
+        c["start_V"] = slider("start V [m/s]", d["start_V"], 0.0, 2.0, 0.05)
+        c.update(pose_controls("goal", "goal", d["goal_x"], d["goal_y"], d["goal_theta"]))
+        c["goal_V"] = slider("goal V [m/s]", d["goal_V"], 0.0, 2.0, 0.05)
+        c["T"] = slider("T [s]", d["T"], 0.0, 60.0, 0.5, ".1f")
+        c["v_max"] = slider("V_max [m/s]", d["v_max"], 0.1, 3.0, 0.05)
+        c["omega_max"] = slider("ω_max [rad/s]", d["omega_max"], 0.1, 5.0, 0.05)
+        c["via"] = W.Checkbox(value=d["via"], description="via point", indent=False)
+        c["via_x"] = slider("via x", d["via_x"], -6.0, 6.0)
+        c["via_y"] = slider("via y", d["via_y"], -6.0, 6.0)
+        c["drive"] = W.Play(value=d["drive"], min=0, max=N_FRAMES - 1, step=1, interval=120)
         return c
 
     def __init__(self, **params):

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...flatness import plan_unicycle
+from ...flatness import flat_to_state_input, plan_unicycle
 
 #: Shortest horizon [s] the figure plans.
 T_MIN = 0.5
-#: Speeds [m/s] below this count as standing still (heading undefined).
-V_STILL = 1e-9
-#: An interior speed [m/s] below this is a stop on the way: the path doubles back there.
+#: An interior speed [m/s] below this is noted as a stop on the way, where the path doubles
+#: back. A display threshold, looser than the library's ``V_SINGULAR`` on purpose: at the
+#: figure's scale a slowdown to 1 mm/s already draws as a cusp, and the note should say so.
 V_CUSP = 1e-3
 #: Number of clock ticks marked along the curve (equal time steps).
 N_TICKS = 10
@@ -23,29 +23,6 @@ N_TICKS = 10
 
 def _nan_series(n):
     return {k: np.full(n, np.nan) for k in ("t", "x", "y", "V")}
-
-
-def _slowest(ax, ay, T: float) -> tuple[float, float]:
-    """Lowest speed [m/s] strictly inside (0, T) and when [s], exactly.
-
-    With cubic x(t), y(t) the squared speed is a quartic, so its interior minima are among the
-    real roots of its (cubic) derivative.
-    """
-    P = np.polynomial.Polynomial
-    v2 = P(ax).deriv() ** 2 + P(ay).deriv() ** 2
-    roots = v2.deriv().roots()
-    t = np.real(
-        roots[(np.abs(np.imag(roots)) < 1e-9) & (np.real(roots) > 0) & (np.real(roots) < T)]
-    )
-    if t.size == 0:
-        return float("nan"), float("nan")
-    i = int(np.argmin(v2(t)))
-    return float(np.sqrt(max(v2(t[i]), 0.0))), float(t[i])
-
-
-def _heading(vx: float, vy: float) -> float:
-    """Direction of motion [rad], NaN while standing still."""
-    return float(np.arctan2(vy, vx)) if np.hypot(vx, vy) > V_STILL else float("nan")
 
 
 def boundary_conditions_frame(
@@ -124,7 +101,7 @@ def boundary_conditions_frame(
             {
                 f"x{tag}": float(px),
                 f"y{tag}": float(py),
-                f"theta{tag}": _heading(vx, vy),
+                f"theta{tag}": flat_to_state_input(vx, vy, 0.0, 0.0, at_rest="nan")[0],
                 f"V{tag}": float(np.hypot(vx, vy)),
             }
         )
@@ -135,7 +112,7 @@ def boundary_conditions_frame(
                 f"V = 0 at the {name}: the velocity there is zero, so the cubic cannot impose the "
                 f"{name} heading (it leaves or arrives in whatever direction it likes)."
             )
-    v_low, t_low = _slowest(traj.ax, traj.ay, T)
+    v_low, t_low = traj.slowest()
     if v_low < V_CUSP:
         notes.append(
             f"The speed drops to 0 m/s at t = {t_low:.2f} s: the path doubles back there (a "

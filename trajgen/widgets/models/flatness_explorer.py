@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...flatness import V_SINGULAR, FlatnessSingularity, flat_to_state_input
+from ...flatness import FlatnessSingularity, flat_to_state_input
 from .plots import break_wraps
 
 #: Every curve takes this long [s] (one lap of the closed curves, two arches of the cycloid).
@@ -85,12 +85,7 @@ def flatness_explorer_frame(curve="figure eight", t=3.0, size=2.0, n=401) -> dic
     f = CURVES[curve]
     ts = np.linspace(0.0, PERIOD, n)
     p, v, a = f(ts, size)
-    V = np.hypot(v[:, 0], v[:, 1])
-    moving = V >= V_SINGULAR
-    theta = np.full(n, np.nan)
-    omega = np.full(n, np.nan)
-    if np.any(moving):
-        theta[moving], _, omega[moving] = flat_to_state_input(*v[moving].T, *a[moving].T)
+    theta, V, omega = flat_to_state_input(*v.T, *a.T, at_rest="nan")
     theta_t, theta_b = break_wraps(ts, theta)
     frame = {
         "curve": curve,

@@ -9,40 +9,23 @@ the Drive control only picks a time on it, so the plan is cached and a drive re-
 
 from __future__ import annotations
 
+import inspect
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
-from ...flatness import flat_to_state_input, plan_unicycle
+from ...flatness import V_SINGULAR, NoMotionError, ViaPointError, plan_unicycle
 from ...timescaling import check_limits
 
 #: Frames of the Drive animation (the Play control counts 0 .. N_FRAMES - 1).
 N_FRAMES = 30
 #: Shortest duration [s] the figure plans; below it the numbers are meaningless.
 T_MIN = 0.2
-#: A speed [m/s] below this anywhere on the plan counts as a stop: heading and turn rate are
-#: undefined there (the flatness singularity). Far above rounding noise, far below real speeds.
-V_STOP = 1e-3
 
 
 def _nan_state(n):
     nan = np.full(n, np.nan)
     return {k: nan.copy() for k in ("t", "x", "y", "theta", "V", "omega")}
-
-
-def _min_speed(traj):
-    """Smallest speed [m/s] on [0, T] and where [s]: a dense grid, then a bounded refinement."""
-    t = np.linspace(0.0, traj.T, 2001)
-    speed = np.hypot(*traj.flat(t, 1).T)
-    i = int(np.argmin(speed))
-    lo, hi = t[max(i - 1, 0)], t[min(i + 1, len(t) - 1)]
-    res = minimize_scalar(
-        lambda s: float(np.hypot(*traj.flat(s, 1))), bounds=(lo, hi), method="bounded"
-    )
-    if res.fun < speed[i]:
-        return float(res.fun), float(res.x)
-    return float(speed[i]), float(t[i])
 
 
 @lru_cache(maxsize=64)
@@ -79,28 +62,21 @@ def plan(start, goal, T, via, v_max, omega_max, n=301) -> dict:
         }
     try:
         traj = plan_unicycle(start, goal, T, via=via)
-    except ValueError as err:
-        reason = str(err)
-        if "differ from `start` when both speeds are 0" in reason:
-            reason = (
-                "Start and goal are the same point and both speeds are 0: the robot never "
-                "moves, so it has no heading. Move the goal or give an end a speed."
-            )
-        elif "`via`" in reason:
-            reason = "The via point sits on the start or the goal: move it away."
+    except NoMotionError:
+        reason = (
+            "Start and goal are the same point and both speeds are 0: the robot never "
+            "moves, so it has no heading. Move the goal or give an end a speed."
+        )
+        return {**out, **_nan_state(n), "message": reason}
+    except ViaPointError:
+        reason = "The via point sits on the start or the goal: move it away."
         return {**out, **_nan_state(n), "message": reason}
 
     t = np.linspace(0.0, T, n)
-    p, v, a = (traj.flat(t, k) for k in range(3))
-    speed = np.hypot(v[:, 0], v[:, 1])
-    ok = speed >= V_STOP
-    theta, V, omega = (np.full(n, np.nan) for _ in range(3))
-    if ok.any():
-        theta[ok], V[ok], omega[ok] = flat_to_state_input(v[ok, 0], v[ok, 1], a[ok, 0], a[ok, 1])
-    V[~ok] = speed[~ok]  # the speed itself is defined, only heading and turn rate are not
+    s = traj.evaluate(t, at_rest="nan")  # heading and turn rate NaN where the robot stops
 
-    v_low, t_low = _min_speed(traj)
-    ends = [name for name, pose in (("start", start), ("goal", goal)) if pose[3] < V_STOP]
+    v_low, t_low = traj.slowest()
+    ends = [name for name, pose in (("start", start), ("goal", goal)) if pose[3] < V_SINGULAR]
     message, singular = "", ""
     if ends:
         singular = "both" if len(ends) == 2 else ends[0]
@@ -109,28 +85,25 @@ def plan(start, goal, T, via, v_max, omega_max, n=301) -> dict:
             f"V = 0 at the {ends[0]}{which}: the flatness singularity. Heading and turn rate "
             "are undefined where the robot stands still; give the end a small speed."
         )
-    elif v_low < V_STOP:
+    elif v_low < V_SINGULAR:
         singular = "interior"
         message = (
             f"The speed drops to zero at t = {t_low:.2f} s: the robot would have to stop (and "
             "turn on the spot or reverse), so heading and turn rate are undefined there. "
             "Change a heading, a speed or T."
         )
-    report = stretch = None
-    if not singular:
-        report = check_limits(traj, v_max, omega_max)
-        stretch = max(1.0, report.peak_V / v_max, report.peak_omega / omega_max)
+    report = None if singular else check_limits(traj, v_max, omega_max)
     return {
         **out,
         "traj": traj,
         "t": t,
-        "x": p[:, 0],
-        "y": p[:, 1],
-        "theta": theta,
-        "V": V,
-        "omega": omega,
+        "x": s.x,
+        "y": s.y,
+        "theta": s.theta,
+        "V": s.V,
+        "omega": s.omega,
         "report": report,
-        "stretch": np.nan if stretch is None else stretch,
+        "stretch": np.nan if report is None else report.stretch,
         "t_via": float(traj.breaks[1]) if via is not None else None,
         "v_low": v_low,
         "t_low": t_low,
@@ -142,17 +115,14 @@ def plan(start, goal, T, via, v_max, omega_max, n=301) -> dict:
 def _pose_at(p, i):
     """Robot pose at Drive frame ``i``: time, position and a heading defined even at a stop."""
     t = p["traj"].T * i / (N_FRAMES - 1)
-    x, y = p["traj"].flat(t, 0)
-    xd, yd = p["traj"].flat(t, 1)
-    xdd, ydd = p["traj"].flat(t, 2)
-    if np.hypot(xd, yd) >= V_STOP:
-        th, sp, om = flat_to_state_input(xd, yd, xdd, ydd)
-        return t, float(x), float(y), th, sp, om
+    s = p["traj"].evaluate(t, at_rest="nan")
+    if np.isfinite(s.theta):
+        return t, s.x, s.y, s.theta, s.V, s.omega
     # Standing still: draw the robot with the heading of the nearest moving sample.
     theta = p["theta"]
     valid = np.flatnonzero(np.isfinite(theta))
     th = float(theta[valid[np.argmin(np.abs(p["t"][valid] - t))]]) if len(valid) else 0.0
-    return t, float(x), float(y), th, float(np.hypot(xd, yd)), np.nan
+    return t, s.x, s.y, th, s.V, np.nan
 
 
 def interactive_planner_frame(
@@ -168,8 +138,8 @@ def interactive_planner_frame(
     v_max=0.5,
     omega_max=1.0,
     via=False,
-    via_x=1.0,
-    via_y=4.0,
+    via_x=3.0,
+    via_y=1.5,
     drive=0,
 ) -> dict:
     """One frame of the planner. Headings in degrees (as on the sliders), everything else SI.
@@ -198,3 +168,9 @@ def interactive_planner_frame(
         "omega_max": float(omega_max),
         "T": float(T),
     }
+
+
+#: The controls' initial values: the figure's sliders start where the model's defaults are.
+DEFAULTS = {
+    name: p.default for name, p in inspect.signature(interactive_planner_frame).parameters.items()
+}

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...flatness import V_SINGULAR, flat_to_state_input
+
 #: The fixed end points of the curve [m].
 P0 = (0.0, 0.0)
 P3 = (6.0, 0.0)
@@ -62,25 +64,20 @@ def unicycle_along(points, T: float, t) -> dict:
     Returns
     -------
     dict
-        ``x, y`` [m], ``xd, yd`` [m/s], ``theta`` [rad] (NaN where V = 0), ``V`` [m/s],
-        ``omega`` [rad/s] (inf where V = 0 and the curve turns, NaN where it is 0/0).
+        ``x, y`` [m], ``xd, yd`` [m/s], ``theta`` [rad] (NaN where the robot stops,
+        ``V < V_SINGULAR``), ``V`` [m/s], ``omega`` [rad/s] (inf where it stops).
     """
     u = np.asarray(t, dtype=float) / T
     p, d1, d2 = (bezier(points, u, k) / T**k for k in range(3))
-    V2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
-    stopped = V2 == 0
-    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        omega = cross / V2
-    omega[stopped] = np.inf  # a stop on a curve: the heading must flip in no time
-    theta = np.where(stopped, np.nan, np.arctan2(d1[:, 1], d1[:, 0]))
+    theta, V, omega = flat_to_state_input(*d1.T, *d2.T, at_rest="nan")
+    omega = np.where(V < V_SINGULAR, np.inf, omega)  # a stop: the heading must flip in no time
     return {
         "x": p[:, 0],
         "y": p[:, 1],
         "xd": d1[:, 0],
         "yd": d1[:, 1],
         "theta": theta,
-        "V": np.sqrt(V2),
+        "V": V,
         "omega": omega,
     }
 

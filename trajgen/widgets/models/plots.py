@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...flatness import V_SINGULAR, UnicycleTrajectory, flat_to_state_input
+from ...flatness import V_SINGULAR, UnicycleTrajectory
 
 
 def trajectory_series(traj: UnicycleTrajectory, n: int = 401, t=None) -> dict:
@@ -31,27 +31,9 @@ def trajectory_series(traj: UnicycleTrajectory, n: int = 401, t=None) -> dict:
         NaN there).
     """
     t = np.linspace(0.0, traj.T, n) if t is None else np.asarray(t, dtype=float)
-    p, v, a = (traj.flat(t, k) for k in range(3))
-    V = np.hypot(v[:, 0], v[:, 1])
-    stopped = V < V_SINGULAR
-    theta = np.full_like(V, np.nan)
-    omega = np.full_like(V, np.nan)
-    go = ~stopped
-    if np.any(go):
-        theta[go], _, omega[go] = flat_to_state_input(v[go, 0], v[go, 1], a[go, 0], a[go, 1])
-    return {
-        "t": t,
-        "x": p[:, 0],
-        "y": p[:, 1],
-        "xd": v[:, 0],
-        "yd": v[:, 1],
-        "xdd": a[:, 0],
-        "ydd": a[:, 1],
-        "V": V,
-        "theta": theta,
-        "omega": omega,
-        "stopped": stopped,
-    }
+    s = traj.evaluate(t, at_rest="nan")
+    keys = ("t", "x", "y", "xd", "yd", "xdd", "ydd", "V", "theta", "omega")
+    return {**{k: getattr(s, k) for k in keys}, "stopped": s.V < V_SINGULAR}
 
 
 def break_wraps(t, theta) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ...optimization import min_derivative_trajectory
+from ...flatness import V_SINGULAR, flat_to_state_input
+from ...splines import min_derivative_trajectory
 from ...timescaling import timing_law
 
 #: The planner's waypoints [m]: three straight runs with two sharp corners.
@@ -30,8 +31,6 @@ TURN_SHARE = 0.25
 N_FRAMES = 40
 #: Samples of the paths and speed profiles drawn behind the robot.
 N_SAMPLES = 481
-#: Below this speed [m/s] the smooth robot counts as at rest (its heading is held).
-V_REST = 1e-9
 
 MODES = ("polyline", "smooth")
 
@@ -137,7 +136,7 @@ def smooth_trajectory(waypoints=WAYPOINTS, T=T_TOTAL):
 
     Returns
     -------
-    trajgen.optimization.PiecewisePolynomial
+    trajgen.PiecewisePolynomial
         ``pp(t, k)`` of shape (len(t), 2); at rest (zero velocity and acceleration) at both ends.
     """
     w, lengths = _check(waypoints)
@@ -158,16 +157,14 @@ def smooth_state(t, waypoints=WAYPOINTS, T=T_TOTAL) -> dict:
     pp = smooth_trajectory(tuple(map(tuple, waypoints)), float(T))
     t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, T)
     p, v, a = pp(t), pp(t, 1), pp(t, 2)
-    V2 = v[:, 0] ** 2 + v[:, 1] ** 2
+    _, V, omega = flat_to_state_input(*v.T, *a.T, at_rest="nan")
     edge = 1e-3 * T
     vh = pp(np.clip(t, edge, T - edge), 1)  # direction of motion, defined even at rest
-    with np.errstate(divide="ignore", invalid="ignore"):
-        omega = np.where(V2 > V_REST**2, (v[:, 0] * a[:, 1] - v[:, 1] * a[:, 0]) / V2, np.nan)
     return {
         "x": p[:, 0],
         "y": p[:, 1],
         "theta": np.arctan2(vh[:, 1], vh[:, 0]),
-        "V": np.sqrt(V2),
+        "V": V,
         "omega": omega,
     }
 
@@ -265,9 +262,9 @@ def _status(mode, t, robot, sched) -> str:
             if a <= t <= b:
                 turn = np.degrees(sched["turns"][k])
                 return f"corner {k + 1}: stopped, turning {turn:+.0f}° in place"
-        if robot["V"] < 1e-6:
+        if robot["V"] < V_SINGULAR:
             return "at rest"
         return f"driving straight at {robot['V']:.2f} m/s"
-    if robot["V"] < 1e-6:
+    if robot["V"] < V_SINGULAR:
         return "at rest"
     return f"rolling at {robot['V']:.2f} m/s, turning at {robot['omega']:+.2f} rad/s"
