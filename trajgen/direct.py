@@ -71,6 +71,13 @@ def effort_cost(inputs, dt, w_V: float = 1.0, w_omega: float = 1.0) -> float:
         Step [s], > 0.
     w_V, w_omega : float
         Weights, >= 0.
+
+    Examples
+    --------
+    Two half-second steps at 1 m/s, turning at 0.5 rad/s one way and then the other:
+
+    >>> effort_cost([[1.0, 0.5], [1.0, -0.5]], dt=0.5)
+    1.25
     """
     U = finite_array("inputs", inputs, shape=(None, 2))
     dt = positive("dt", dt)
@@ -127,6 +134,16 @@ def direct_min_effort(
     ------
     ValueError
         On bad arguments, and when the goal is farther than ``v_max * T`` (out of reach).
+
+    Examples
+    --------
+    Two metres ahead and one to the left in 4 s, on 10 steps:
+
+    >>> sol = direct_min_effort((0, 0, 0), (2, 1, 0), T=4.0, N=10)
+    >>> sol.success, sol.states.shape, sol.inputs.shape
+    (True, (11, 3), (10, 2))
+    >>> bool(np.abs(sol.residual()).max() < 1e-8), np.allclose(sol.states[-1], [2, 1, 0])
+    (True, True)
     """
     start = finite_array("start", start, shape=(3,))
     goal = finite_array("goal", goal, shape=(3,)).copy()

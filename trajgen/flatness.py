@@ -208,6 +208,19 @@ class UnicycleTrajectory(PiecewisePolynomial):
         ------
         FlatnessSingularity
             If the speed vanishes at a requested time and ``at_rest="raise"``.
+
+        Examples
+        --------
+        Rest to rest: the ends are stops, where heading and turn rate are undefined.
+
+        >>> traj = plan_unicycle((0, 0, 0, 0), (1, 1, 0, 0), 3.0)
+        >>> s = traj.evaluate([0.0, 1.5], at_rest="nan")
+        >>> s.V.round(6).tolist(), np.isnan(s.theta).tolist()
+        ([0.0, 0.707107], [True, False])
+        >>> traj.evaluate(0.0)
+        Traceback (most recent call last):
+        ...
+        trajgen.flatness.FlatnessSingularity: speed V = ... m/s is below v_min = 1e-06 ...
         """
         t = np.asarray(t, dtype=float)
         p, v, a = (self(t, k) for k in range(3))

@@ -45,6 +45,13 @@ def derivative_row(n_coeffs: int, t: float, order: int) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n_coeffs,)
+
+    Examples
+    --------
+    The velocity row of a cubic at t = 2: ``x'(2) = a1 + 4 a2 + 12 a3``.
+
+    >>> derivative_row(4, 2.0, 1)
+    array([ 0.,  1.,  4., 12.])
     """
     i = np.arange(n_coeffs)
     row = np.zeros(n_coeffs)
@@ -61,6 +68,14 @@ def boundary_matrix(n_start: int, n_end: int, T: float) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n_start + n_end, n_start + n_end)
+
+    Examples
+    --------
+    >>> boundary_matrix(2, 2, 2.0)
+    array([[ 1.,  0.,  0.,  0.],
+           [ 0.,  1.,  0.,  0.],
+           [ 1.,  2.,  4.,  8.],
+           [ 0.,  1.,  4., 12.]])
     """
     T = positive("T", T)
     n = n_start + n_end
@@ -86,6 +101,16 @@ def boundary_coeffs(start, end, T) -> np.ndarray:
     -------
     ndarray, shape (m + p,) or (m + p, d)
         Coefficients in increasing powers of ``t``.
+
+    Examples
+    --------
+    Position and velocity at both ends give a cubic; a second axis fits x and y at once.
+
+    >>> a = boundary_coeffs([0, 1], [4, 0], T=2)
+    >>> np.allclose(a, [0, 1, 2, -0.75])
+    True
+    >>> boundary_coeffs([[0, 0], [1, 0]], [[4, 2], [0, 0]], T=2).shape
+    (4, 2)
     """
     start = finite_array("start", start)
     end = finite_array("end", end)
@@ -172,8 +197,11 @@ def cubic_coeffs(x0, xdot0, xf, xdotf, T) -> np.ndarray:
 
     Examples
     --------
-    >>> cubic_coeffs(0, 1, 4, 0, T=2)
-    array([ 0.  ,  1.  ,  2.  , -0.75])
+    The lesson's cubic: x(0) = 0, xdot(0) = 1, x(2) = 4, xdot(2) = 0.
+
+    >>> a = cubic_coeffs(0, 1, 4, 0, T=2)
+    >>> [round(float(ai), 9) for ai in a]
+    [0.0, 1.0, 2.0, -0.75]
     """
     return boundary_coeffs([x0, xdot0], [xf, xdotf], T)
 
@@ -185,12 +213,28 @@ def quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T) -> np.ndarray:
     -------
     ndarray, shape (6,)
         ``[a0, ..., a5]`` in increasing powers.
+
+    Examples
+    --------
+    Rest to rest from 0 to 1 in 1 s: the classic ``10 t^3 - 15 t^4 + 6 t^5``.
+
+    >>> a = quintic_coeffs(0, 0, 0, 1, 0, 0, T=1)
+    >>> np.allclose(a, [0, 0, 0, 10, -15, 6])
+    True
     """
     return boundary_coeffs([x0, xdot0, xddot0], [xf, xdotf, xddotf], T)
 
 
 def poly_deriv(coeffs, order: int = 1) -> np.ndarray:
-    """Coefficients (increasing powers) of the ``order``-th derivative; shape kept on axis 0."""
+    """Coefficients (increasing powers) of the ``order``-th derivative; shape kept on axis 0.
+
+    Examples
+    --------
+    >>> poly_deriv([0.0, 1.0, 2.0, -0.75])
+    array([ 1.  ,  4.  , -2.25])
+    >>> poly_deriv([0.0, 1.0, 2.0, -0.75], order=4)
+    array([0.])
+    """
     c = np.asarray(coeffs, dtype=float)
     if order < 0:
         raise ValueError(f"`order` must be >= 0; got {order}")
@@ -218,6 +262,15 @@ def poly_eval(coeffs, t, derivative: int = 0):
     -------
     float or ndarray
         Shape ``np.shape(t)`` (plus ``(d,)`` for 2-D coefficients).
+
+    Examples
+    --------
+    The lesson's cubic at both ends, and its acceleration at t = 2:
+
+    >>> poly_eval([0.0, 1.0, 2.0, -0.75], [0.0, 2.0])
+    array([0., 4.])
+    >>> float(poly_eval([0.0, 1.0, 2.0, -0.75], 2.0, derivative=2))
+    -5.0
     """
     c = poly_deriv(coeffs, derivative)
     t = np.asarray(t, dtype=float)

@@ -49,6 +49,17 @@ def kkt_solve(Q, A, b) -> np.ndarray:
     -------
     ndarray, shape (n,) or (n, d)
         The minimizer ``a``.
+
+    Examples
+    --------
+    The cubic from 0 to 1 at rest at both ends (four conditions fix it; the cost picks
+    nothing here, but the KKT system solves it all the same):
+
+    >>> Q = derivative_cost_matrix(1.0, 2, 4)
+    >>> A = np.array([boundary_matrix(2, 2, 1.0)[i] for i in (0, 2, 1, 3)])
+    >>> a = kkt_solve(Q, A, [0.0, 1.0, 0.0, 0.0])
+    >>> np.allclose(a, [0, 0, 3, -2])
+    True
     """
     Q = finite_array("Q", Q, ndim=2)
     A = finite_array("A", A, ndim=2)
@@ -257,6 +268,18 @@ def min_derivative_trajectory(
         ``pp(t, derivative)`` has shape ``(len(t), d)`` (``(d,)`` for scalar t); ``pp.coeffs``
         has shape (N, 2*order, d) in increasing powers of local time; ``pp.cost()`` is the
         minimized integral, summed over coordinates.
+
+    Examples
+    --------
+    Minimum jerk through three points in the plane, one and then two seconds per segment:
+
+    >>> pp = min_derivative_trajectory([[0, 0], [1, 2], [3, 2]], [1.0, 2.0], order=3)
+    >>> pp
+    PiecewisePolynomial(T=3, segments=2, dim=2, minimum jerk)
+    >>> np.allclose(pp(1.0), [1, 2]), np.allclose(pp([0.0, 3.0], derivative=1), 0)
+    (True, True)
+    >>> pp.coeffs.shape
+    (2, 6, 2)
     """
     order = _check_order(order)
     choice("method", method, {"banded", "dense"})

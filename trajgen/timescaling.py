@@ -50,6 +50,14 @@ def timing_law(t, T, law: str = "cubic"):
     -------
     s, sdot, sddot : float or ndarray
         Path parameter [-], its rate [1/s] and its acceleration [1/s^2].
+
+    Examples
+    --------
+    Half-way through, the cubic law is half-way along at its peak rate 1.5 / T:
+
+    >>> s, sdot, sddot = timing_law(0.5, T=1.0)
+    >>> float(s), float(sdot), float(sddot)
+    (0.5, 1.5, 0.0)
     """
     T = positive("T", T)
     choice("law", law, _LAWS)
@@ -62,6 +70,13 @@ def timing_law_peaks(T, law: str = "cubic"):
     """Peak ``sdot`` [1/s] and peak ``|sddot|`` [1/s^2] of :func:`timing_law`.
 
     Cubic: ``1.5/T`` and ``6/T^2``. Quintic: ``15/(8T)`` and ``10/(sqrt(3) T^2)``.
+
+    Examples
+    --------
+    >>> timing_law_peaks(2.0)
+    (0.75, 1.5)
+    >>> [round(float(p), 6) for p in timing_law_peaks(1.0, "quintic")]
+    [1.875, 5.773503]
     """
     T = positive("T", T)
     choice("law", law, _PEAKS)
@@ -73,12 +88,23 @@ def straight_line_peak_speed(x0, xf, T, law: str = "cubic") -> float:
     """Peak speed [m/s] along ``x(s) = x0 + s (xf - x0)`` driven by a timing law over ``T``.
 
     For the cubic law this is ``1.5 |xf - x0| / T``: doubling T halves it.
+
+    Examples
+    --------
+    >>> straight_line_peak_speed(0.0, 3.0, T=2.0), straight_line_peak_speed(0.0, 3.0, T=4.0)
+    (2.25, 1.125)
     """
     return abs(real("xf", xf) - real("x0", x0)) * timing_law_peaks(T, law)[0]
 
 
 def min_duration_for_speed(distance, v_max, law: str = "cubic") -> float:
-    """Shortest ``T`` [s] for which a straight move of ``distance`` [m] keeps speed <= ``v_max``."""
+    """Shortest ``T`` [s] for which a straight move of ``distance`` [m] keeps speed <= ``v_max``.
+
+    Examples
+    --------
+    >>> min_duration_for_speed(3.0, v_max=1.5)
+    3.0
+    """
     distance = abs(real("distance", distance))
     return distance * timing_law_peaks(1.0, law)[0] / positive("v_max", v_max)
 
@@ -87,6 +113,13 @@ def retime_coeffs(coeffs, k) -> np.ndarray:
     """Coefficients (increasing powers) of ``p(t / k)``: the same curve, ``k`` times slower.
 
     ``a_i`` becomes ``a_i / k**i``, so the d-th derivative scales by ``1/k**d``.
+
+    Examples
+    --------
+    The lesson's cubic, twice as slow:
+
+    >>> retime_coeffs([0.0, 1.0, 2.0, -0.75], 2.0)
+    array([ 0.     ,  0.5    ,  0.5    , -0.09375])
     """
     k = positive("k", k)
     c = finite_array("coeffs", coeffs)
@@ -185,7 +218,32 @@ class LimitReport:
 
 
 def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
-    """Peak ``V`` and ``|omega|`` over [0, T] against ``v_max`` [m/s] and ``omega_max`` [rad/s]."""
+    """Peak ``V`` and ``|omega|`` over [0, T] against ``v_max`` [m/s] and ``omega_max`` [rad/s].
+
+    The peaks are found on a dense grid, then refined by a bounded 1-D search.
+
+    Returns
+    -------
+    LimitReport
+        ``peak_V``, ``t_peak_V``, ``peak_omega``, ``t_peak_omega``, the limits, and the verdicts
+        ``speed_ok``, ``turn_ok``, ``feasible`` and the ``stretch`` that would fix them.
+
+    Raises
+    ------
+    FlatnessSingularity
+        If the robot stops somewhere on the trajectory (omega is undefined there).
+
+    Examples
+    --------
+    The homework breaks both limits: V peaks mid-way, omega near t = 1.4 s.
+
+    >>> traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
+    >>> r = check_limits(traj, v_max=0.5, omega_max=1.0)
+    >>> round(r.peak_V, 6), round(r.t_peak_V, 3), round(r.peak_omega, 3), round(r.t_peak_omega, 1)
+    (0.901388, 7.5, 1.569, 1.4)
+    >>> r.speed_ok, r.turn_ok, round(r.stretch, 6)
+    (False, False, 1.802776)
+    """
     v_max, omega_max = positive("v_max", v_max), positive("omega_max", omega_max)
     pv, tv = _peak(traj, lambda s: s.V)
     pw, tw = _peak(traj, lambda s: np.abs(s.omega))

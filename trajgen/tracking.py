@@ -63,8 +63,8 @@ def reference_at(traj, t):
 
     >>> traj = plan_unicycle((0, 0, 0, 0), (0, 2, 0, 0), 2.0)
     >>> x, y, theta, V, omega = reference_at(traj, 0.0)
-    >>> round(theta, 6), V, omega
-    (1.570796, 0.0, 0.0)
+    >>> [round(float(v), 6) for v in (theta, V, omega)]
+    [1.570796, 0.0, 0.0]
     """
     t = min(max(float(t), 0.0), traj.T)
     p, v, a = (traj.flat(t, k) for k in range(3))
@@ -94,6 +94,15 @@ def unicycle_step(pose, V, omega, h) -> np.ndarray:
     Returns
     -------
     ndarray, shape (3,)
+
+    Examples
+    --------
+    A quarter circle of radius 2 / pi in 1 s, and a straight metre:
+
+    >>> np.round(unicycle_step((0.0, 0.0, 0.0), 1.0, np.pi / 2, 1.0), 6)
+    array([0.63662 , 0.63662 , 1.570796])
+    >>> np.allclose(unicycle_step((0.0, 0.0, 0.0), 1.0, 0.0, 1.0), [1, 0, 0])
+    True
     """
     x, y, th = pose
     half = 0.5 * omega * h
@@ -205,6 +214,15 @@ def simulate_unicycle(pose0, controller, T, dt, disturbance: Disturbance | None 
     Returns
     -------
     Rollout
+
+    Examples
+    --------
+    Replaying a straight 4 m plan in a perfect world ends on the goal:
+
+    >>> ref = plan_unicycle((0, 0, 0, 1), (4, 0, 0, 1), 4.0)
+    >>> run = simulate_unicycle((0, 0, 0), open_loop(ref), T=4.0, dt=0.1)
+    >>> run.poses.shape, bool(run.final_error((4, 0)) < 1e-9)
+    ((41, 3), True)
     """
     pose = finite_array("pose0", pose0, shape=(3,))
     if not callable(controller):
@@ -245,6 +263,12 @@ def open_loop(traj):
     -------
     callable
         ``(t, pose) -> (V, omega)``.
+
+    Examples
+    --------
+    >>> ctrl = open_loop(plan_unicycle((0, 0, 0, 1), (4, 0, 0, 1), 4.0))
+    >>> [round(float(u), 9) for u in ctrl(2.0, None)], ctrl(5.0, None)
+    ([1.0, 0.0], (0.0, 0.0))
     """
     traj = _check_traj(traj)
 
@@ -285,6 +309,15 @@ class TrackingController:
         Cross-track gain [1/m^2], >= 0.
     ktheta : float
         Heading gain [1/m], >= 0.
+
+    Examples
+    --------
+    A robot 0.1 m to the right of the reference steers left (omega > 0):
+
+    >>> ref = plan_unicycle((0, 0, 0, 1), (4, 0, 0, 1), 4.0)
+    >>> V, omega = TrackingController(ref)(1.0, np.array([1.0, -0.1, 0.0]))
+    >>> round(V, 6), omega > 0
+    (1.0, True)
     """
 
     def __init__(self, traj, kx: float = 2.0, ky: float = 8.0, ktheta: float = 4.0):
@@ -402,6 +435,13 @@ def receding_horizon(
     -------
     Rollout
         With ``plans``: the plan made at each tick.
+
+    Examples
+    --------
+    >>> push = Disturbance(sigma_xy=0.05, seed=1)
+    >>> run = receding_horizon((0, 0, 0, 1), (4, 0, 0, 1), T=4.0, dt=0.1, disturbance=push)
+    >>> len(run.plans), bool(run.final_error((4, 0)) < 0.1)
+    (40, True)
     """
     start = _check_pose("start", start)
     goal = _check_pose("goal", goal)
@@ -475,6 +515,16 @@ def compare_open_closed(
     -------
     Comparison
         ``.final_errors`` gives the three final distances to the goal.
+
+    Examples
+    --------
+    Under the same seeded pushes, feedback ends nearer the goal than replaying the plan:
+
+    >>> push = Disturbance(sigma_xy=0.05, seed=1)
+    >>> c = compare_open_closed((0, 0, 0, 1), (4, 0, 0, 1), T=4.0, dt=0.1, disturbance=push)
+    >>> e = c.final_errors
+    >>> sorted(e), bool(e["tracking"] < e["open loop"])
+    (['open loop', 'receding horizon', 'tracking'], True)
     """
     start = _check_pose("start", start)
     goal = _check_pose("goal", goal)

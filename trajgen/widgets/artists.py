@@ -28,14 +28,6 @@ def place_robot(patch: Polygon, x: float, y: float, theta: float) -> None:
     )
 
 
-def heading_segments(x, y, theta, length: float) -> np.ndarray:
-    """Line segments (n, 2, 2) from each point along its heading, for a ``LineCollection``."""
-    x, y, theta = (np.asarray(v, dtype=float) for v in (x, y, theta))
-    start = np.column_stack([x, y])
-    end = start + length * np.column_stack([np.cos(theta), np.sin(theta)])
-    return np.stack([start, end], axis=1)
-
-
 def path_segments(x, y) -> np.ndarray:
     """Consecutive point pairs (n-1, 2, 2) of a polyline, to colour a path piece by piece."""
     p = np.column_stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
