@@ -6,7 +6,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from trajgen import FlatnessSingularity, flat_to_state_input, plan_unicycle, pose_to_flat
+from trajgen import (
+    V_SINGULAR,
+    FlatnessSingularity,
+    NoMotionError,
+    ViaPointError,
+    flat_to_state_input,
+    plan_unicycle,
+    pose_to_flat,
+)
 
 HOMEWORK = dict(start=(0, 0, -np.pi / 2, 0.5), goal=(5, 5, -np.pi / 2, 0.5), T=15)
 
@@ -139,3 +147,87 @@ def test_evaluate_outside_the_horizon_is_an_error():
     tr = plan_unicycle(**HOMEWORK)
     with pytest.raises(ValueError, match=r"`t` must lie in \[0, T\] = \[0, 15\]"):
         tr.evaluate(16)
+
+
+# -- the at-rest policy and the one threshold ---------------------------------------------------
+
+
+def test_at_rest_nan_masks_exactly_the_stops_and_agrees_elsewhere():
+    xd = np.array([1.0, 0.0, 0.3, 0.5 * V_SINGULAR, 2.0 * V_SINGULAR])
+    yd = np.array([0.0, 0.0, -0.4, 0.0, 0.0])
+    xdd, ydd = np.full(5, 0.2), np.full(5, -1.0)
+    theta, V, omega = flat_to_state_input(xd, yd, xdd, ydd, at_rest="nan")
+    stopped = np.hypot(xd, yd) < V_SINGULAR
+    assert stopped.tolist() == [False, True, False, True, False]
+    assert np.isnan(theta[stopped]).all() and np.isnan(omega[stopped]).all()
+    np.testing.assert_allclose(V, np.hypot(xd, yd), rtol=1e-15)  # the speed is always defined
+    go = ~stopped
+    th_go, V_go, om_go = flat_to_state_input(xd[go], yd[go], xdd[go], ydd[go])  # "raise"
+    np.testing.assert_array_equal(theta[go], th_go)
+    np.testing.assert_array_equal(omega[go], om_go)
+    # the default policy raises on the same input, at the first stop
+    with pytest.raises(FlatnessSingularity, match=r"at 2 of 5 points \(first index 1\)"):
+        flat_to_state_input(xd, yd, xdd, ydd)
+
+
+def test_at_rest_policy_on_scalars_and_bad_values():
+    theta, V, omega = flat_to_state_input(0.0, 0.0, 1.0, 0.0, at_rest="nan")
+    assert isinstance(theta, float) and np.isnan(theta) and V == 0.0 and np.isnan(omega)
+    with pytest.raises(
+        ValueError, match=r"`at_rest` must be one of \['nan', 'raise'\]; got 'hold'"
+    ):
+        flat_to_state_input(1.0, 0.0, 0.0, 0.0, at_rest="hold")
+
+
+def test_evaluate_takes_the_policy_through():
+    tr = plan_unicycle((0, 0, 0, 0), (1, 1, 0, 0), 3)  # rest to rest
+    s = tr.evaluate(np.array([0.0, 1.5, 3.0]), at_rest="nan")
+    assert np.isnan(s.theta[[0, 2]]).all() and np.isnan(s.omega[[0, 2]]).all()
+    mid = tr.evaluate(1.5)
+    assert (s.theta[1], s.V[1], s.omega[1]) == (mid.theta, mid.V, mid.omega)
+    assert np.isnan(tr.sample(5, at_rest="nan").theta[[0, -1]]).all()
+
+
+# -- exception subclasses ---------------------------------------------------------------------
+
+
+def test_plan_errors_have_their_own_classes():
+    assert issubclass(NoMotionError, ValueError) and issubclass(ViaPointError, ValueError)
+    with pytest.raises(NoMotionError):
+        plan_unicycle((1, 2, 0, 0), (1, 2, 1, 0), 1)
+    with pytest.raises(ViaPointError):
+        plan_unicycle((0, 0, 0, 1), (1, 0, 0, 1), 1, via=(1, 0))
+    with pytest.raises(ValueError) as other:  # any other bad argument is a plain ValueError
+        plan_unicycle((0, 0, 0, 1), (1, 0, 0, 1), -1)
+    assert type(other.value) is ValueError
+
+
+# -- the slowest point ------------------------------------------------------------------------
+
+
+def test_slowest_finds_the_exact_stop_of_a_trajectory_that_doubles_back():
+    traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (0, 0, -np.pi / 2, 0.5), 15)  # same place
+    V, t = traj.slowest()
+    # x stays 0; ydot = -1/2 + t/5 - t^2/75 vanishes first at t = 37.5 (1/5 - sqrt(1/25 - 2/75)).
+    assert t == pytest.approx(37.5 * (0.2 - np.sqrt(0.04 - 2 / 75)), rel=1e-9)
+    assert V == pytest.approx(0, abs=1e-12)  # not the 1e-8 that sqrt of a rounded V^2 leaves
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [HOMEWORK, dict(start=(0, 0, 0, 1), goal=(4, 0, 0, 1), T=6, via=(2, 2))],
+)
+def test_slowest_agrees_with_a_dense_grid(kwargs):
+    traj = plan_unicycle(**kwargs)
+    V, t = traj.slowest()
+    grid = np.linspace(0, traj.T, 200001)[1:-1]
+    speed = np.hypot(*traj(grid, 1).T)
+    assert V == pytest.approx(speed.min(), abs=1e-8)
+    assert V <= speed.min() + 1e-12 and np.hypot(*traj(t, 1)) == pytest.approx(V, abs=1e-12)
+
+
+def test_slowest_is_nan_when_the_speed_has_no_minimum_inside():
+    traj = plan_unicycle((0, 0, 0, 0.1), (10, 0, 0, 1), 10)  # speeds up, then eases to 1 m/s
+    speed = np.hypot(*traj(np.linspace(0, 10, 1001), 1).T)
+    assert np.argmin(speed) == 0 and 0 < np.argmax(speed) < 1000  # a maximum, not a minimum
+    assert all(np.isnan(traj.slowest()))

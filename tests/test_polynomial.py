@@ -6,13 +6,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BPoly, CubicHermiteSpline
 
+import trajgen.optimization
 from trajgen import (
     boundary_coeffs,
     boundary_matrix,
     cubic_coeffs,
+    derivative_cost_matrix,
     poly_deriv,
     poly_eval,
     quintic_coeffs,
+    snap_cost_matrix,
 )
 
 finite = st.floats(-10, 10, allow_nan=False)
@@ -108,3 +111,19 @@ def test_derivative_agrees_with_numpy_polynomial():
 def test_errors_name_the_argument(call, exc, match):
     with pytest.raises(exc, match=match):
         call()
+
+
+def test_snap_cost_matrix_is_the_old_name_of_derivative_cost_matrix():
+    assert snap_cost_matrix is derivative_cost_matrix is trajgen.optimization.snap_cost_matrix
+    assert trajgen.optimization.derivative_cost_matrix is derivative_cost_matrix
+
+
+@pytest.mark.parametrize("order", [2, 3, 4])
+def test_derivative_cost_matrix_integrates_every_order(order):
+    """a^T Q a against numpy's polynomial algebra: differentiate, square, integrate exactly."""
+    rng = np.random.default_rng(order)
+    n, T = 2 * order, 1.7
+    a = rng.normal(size=n)
+    c = np.polynomial.Polynomial(a).deriv(order)
+    want = (c * c).integ()(T)  # exact integral of the squared derivative
+    assert a @ derivative_cost_matrix(T, order, n) @ a == pytest.approx(want, rel=1e-12)

@@ -57,6 +57,14 @@ def test_homework_stretch():
     assert after.peak_omega == pytest.approx(0.870, abs=1e-3)
 
 
+def test_the_report_carries_the_stretch_that_required_stretch_returns():
+    for v_max, omega_max in ((0.5, 1.0), (0.5, 100.0), (100.0, 0.5), (10.0, 10.0)):
+        r = check_limits(HOMEWORK, v_max, omega_max)
+        assert r.stretch == required_stretch(HOMEWORK, v_max, omega_max)
+        assert r.stretch == max(1.0, r.peak_V / v_max, r.peak_omega / omega_max)
+    assert check_limits(HOMEWORK, 0.5, 1.0).stretch == pytest.approx(np.sqrt(13) / 2, rel=1e-9)
+
+
 def test_turn_rate_binding_picks_the_larger_stretch():
     k_speed_only = required_stretch(HOMEWORK, 0.5, 100.0)
     k_turn_only = required_stretch(HOMEWORK, 100.0, 0.5)

@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trajgen import (
+    V_SINGULAR,
     Comparison,
     Disturbance,
     Rollout,
@@ -304,3 +305,17 @@ def test_receding_horizon_and_comparison_reject_bad_input():
         compare_open_closed((0, 0, 0, 0.0), GOAL, T, 0.1)
     with pytest.raises(ValueError, match=r"`gains` must have shape \(3\); got shape \(2,\)"):
         compare_open_closed(START, GOAL, T, 0.1, gains=(1.0, 2.0))
+
+
+@pytest.mark.parametrize("V0, moving", [(0.5 * V_SINGULAR, False), (2 * V_SINGULAR, True)])
+def test_reference_at_uses_the_librarys_one_stop_threshold(V0, moving):
+    """Below V_SINGULAR the heading is the acceleration's; above, the velocity's (here north)."""
+    traj = plan_unicycle((0, 0, np.pi / 2, V0), (3, 0, 0, 1), 3.0)  # sets off to the east
+    x, y, theta, V, omega = reference_at(traj, 0.0)
+    assert V == pytest.approx(V0, rel=1e-9)
+    a = traj(0.0, 2)
+    if moving:
+        s = traj.evaluate(0.0)
+        assert (theta, omega) == (s.theta, s.omega) and theta == pytest.approx(np.pi / 2)
+    else:
+        assert (theta, omega) == (pytest.approx(np.arctan2(a[1], a[0])), 0.0)

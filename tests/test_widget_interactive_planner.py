@@ -3,8 +3,16 @@
 import numpy as np
 import pytest
 
-from trajgen import check_limits, plan_unicycle, required_stretch, retime
+from trajgen import (
+    NoMotionError,
+    ViaPointError,
+    check_limits,
+    plan_unicycle,
+    required_stretch,
+    retime,
+)
 from trajgen.widgets import interactive_planner
+from trajgen.widgets.models import interactive_planner as model
 from trajgen.widgets.models.interactive_planner import N_FRAMES, interactive_planner_frame
 
 HOMEWORK = dict(start_x=0, start_y=0, start_theta=-90, start_V=0.5)
@@ -212,3 +220,43 @@ def test_static_form_scrubs_the_drive(monkeypatch):
     assert 'aria-label="drive"' in page and f"drive = {N_FRAMES - 1}" in page
     assert 'alt="Left: the floor' in page
     assert fig.params["drive"] == 0  # the live figure is left as the controls say
+
+
+def test_model_catches_the_plan_errors_by_class_not_by_message(monkeypatch):
+    """The friendly messages follow the exception class, whatever the library's text says."""
+    for exc, shown in ((NoMotionError, "never moves"), (ViaPointError, "via point sits on")):
+
+        def fail(*args, exc=exc, **kwargs):
+            raise exc("reworded library message")
+
+        monkeypatch.setattr(model, "plan_unicycle", fail)
+        model.plan.cache_clear()
+        f = interactive_planner_frame(**HOMEWORK)
+        assert shown in f["message"] and f["traj"] is None
+    model.plan.cache_clear()
+    monkeypatch.undo()
+    # any other ValueError is shown as the library words it
+    f = model.plan((0, 0, 0, 1), (1, 0, 0, -1), 15.0, None, 0.5, 1.0)
+    assert f["message"] == "`goal` speed V must be >= 0 (no reversing); got -1.0"
+
+
+def test_the_planner_uses_the_librarys_stretch_and_masking():
+    f = interactive_planner_frame(**HOMEWORK)
+    traj = f["traj"]
+    assert f["stretch"] == required_stretch(traj, 0.5, 1.0) == f["report"].stretch
+    rest = interactive_planner_frame(**{**HOMEWORK, "start_V": 0.0})
+    s = rest["traj"].evaluate(rest["t"], at_rest="nan")
+    np.testing.assert_array_equal(rest["omega"], s.omega)
+    assert np.isnan(rest["omega"][0]) and np.isfinite(rest["omega"][1:]).all()
+    assert rest["V"][0] < 1e-12  # rounding noise, well under the V_SINGULAR that masks it
+
+
+def test_sliders_start_at_the_models_defaults():
+    fig = interactive_planner()
+    for name, value in model.DEFAULTS.items():
+        assert fig.controls[name].value == value, name
+    assert model.DEFAULTS["via_x"] == 3.0 and model.DEFAULTS["via_y"] == 1.5
+    # so the model called with no arguments draws what the untouched figure draws
+    f = interactive_planner_frame(via=True)
+    fig.set(via=True)
+    np.testing.assert_array_equal(fig.frame["x"], f["x"])

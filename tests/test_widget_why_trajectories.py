@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import make_interp_spline
 
+from trajgen import V_SINGULAR, flat_to_state_input
 from trajgen.widgets import why_trajectories
 from trajgen.widgets.models.why_trajectories import (
     N_FRAMES,
@@ -70,6 +71,22 @@ def test_no_side_slip_on_the_smooth_drive():
     np.testing.assert_allclose(
         v[:, 0] * np.sin(s["theta"]) - v[:, 1] * np.cos(s["theta"]), 0, atol=1e-12
     )
+
+
+def test_smooth_turn_rate_is_the_flatness_map_and_blank_only_at_rest():
+    """omega is the library's flat map; NaN exactly where V < V_SINGULAR (the two ends)."""
+    t = np.concatenate([[0.0, 1e-9], np.linspace(0.05, T_TOTAL - 0.05, 201), [T_TOTAL]])
+    s = smooth_state(t)
+    pp = smooth_trajectory()
+    v, a = pp(t, 1), pp(t, 2)
+    rest = np.hypot(*v.T) < V_SINGULAR
+    assert rest.tolist() == [True, True] + [False] * 201 + [True]
+    assert np.isnan(s["omega"][rest]).all()
+    _, V, omega = flat_to_state_input(*v[~rest].T, *a[~rest].T)
+    np.testing.assert_array_equal(s["omega"][~rest], omega)
+    np.testing.assert_array_equal(s["V"][~rest], V)
+    assert np.isfinite(s["theta"]).all()  # the robot is still drawn, facing where it moves
+    assert why_trajectories_frame(mode="smooth", drive=0)["status"] == "at rest"
 
 
 def test_controls_are_a_mode_toggle_and_a_play_drive():

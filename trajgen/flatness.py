@@ -250,14 +250,14 @@ class UnicycleTrajectory(PiecewisePolynomial):
     def slowest(self) -> tuple[float, float]:
         """Lowest speed [m/s] inside (0, T) and when [s], exactly.
 
-        On each piece the squared speed is a polynomial, so its interior minima are among the
-        real roots of its derivative; the inner knots are candidates too. The two ends are not
-        (their speeds are the boundary conditions).
+        On each piece the squared speed is a polynomial, so its interior minima are real roots
+        of its derivative where its second derivative is >= 0; the inner knots are candidates
+        too. The two ends are not (their speeds are the boundary conditions).
 
         Returns
         -------
         V, t : float
-            NaN, NaN when the speed has no minimum inside (it only rises or only falls).
+            NaN, NaN when the speed has no minimum inside (for instance when it only rises).
 
         Examples
         --------
@@ -269,21 +269,19 @@ class UnicycleTrajectory(PiecewisePolynomial):
         (0.0, 2.0)
         """
         P = np.polynomial.Polynomial
-        cand_t, cand_v2 = [], []
+        cand = [self.breaks[1:-1]]
         for i, (t0, h) in enumerate(zip(self.breaks[:-1], self.durations)):
             v2 = P(self.coeffs[i, :, 0]).deriv() ** 2 + P(self.coeffs[i, :, 1]).deriv() ** 2
             r = v2.deriv().roots()
             tau = np.real(r[(np.abs(np.imag(r)) < 1e-9) & (np.real(r) > 0) & (np.real(r) < h)])
-            cand_t.append(t0 + tau)
-            cand_v2.append(v2(tau))
-        inner = self.breaks[1:-1]
-        cand_t.append(inner)
-        cand_v2.append(np.sum(self(inner, 1) ** 2, axis=-1))
-        t, v2 = np.concatenate(cand_t), np.concatenate(cand_v2)
+            cand.append(t0 + tau[v2.deriv(2)(tau) >= 0])  # minima, not maxima
+        t = np.concatenate(cand)
         if t.size == 0:
             return float("nan"), float("nan")
-        i = int(np.argmin(v2))
-        return float(np.sqrt(max(v2[i], 0.0))), float(t[i])
+        # The speed from the velocity itself: sqrt of a rounded V^2 would leave 1e-8 at a stop.
+        speed = np.linalg.norm(self(t, 1), axis=-1)
+        i = int(np.argmin(speed))
+        return float(speed[i]), float(t[i])
 
     def __repr__(self) -> str:
         return f"UnicycleTrajectory(T={self.T:g}, segments={len(self.coeffs)})"

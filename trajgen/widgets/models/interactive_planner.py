@@ -71,6 +71,8 @@ def plan(start, goal, T, via, v_max, omega_max, n=301) -> dict:
     except ViaPointError:
         reason = "The via point sits on the start or the goal: move it away."
         return {**out, **_nan_state(n), "message": reason}
+    except ValueError as err:  # any other bad combination: the library's own message
+        return {**out, **_nan_state(n), "message": str(err)}
 
     t = np.linspace(0.0, T, n)
     s = traj.evaluate(t, at_rest="nan")  # heading and turn rate NaN where the robot stops
