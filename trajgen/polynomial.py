@@ -154,13 +154,14 @@ def derivative_cost_matrix(T, order: int, n_coeffs: int) -> np.ndarray:
 
     Examples
     --------
-    The acceleration cost of a cubic on [0, 1]: only ``a2`` and ``a3`` are penalized.
+    The acceleration cost of a cubic on [0, 1] penalizes only ``a2`` and ``a3``:
 
-    >>> derivative_cost_matrix(1.0, 2, 4)
-    array([[ 0.,  0.,  0.,  0.],
-           [ 0.,  0.,  0.,  0.],
-           [ 0.,  0.,  4.,  6.],
-           [ 0.,  0.,  6., 12.]])
+    >>> Q = derivative_cost_matrix(1.0, 2, 4)
+    >>> bool(Q[:2].any() or Q[:, :2].any())
+    False
+    >>> Q[2:, 2:]
+    array([[ 4.,  6.],
+           [ 6., 12.]])
     """
     T = positive("T", T)
     order = _check_order(order)
