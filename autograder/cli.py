@@ -17,10 +17,10 @@ import json
 import sys
 from pathlib import Path
 
-from .generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
-from .grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
-from .report import gradescope, not_graded, terminal
-from .variants import read_roster
+from .authoring.generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
+from .check.variants import read_roster
+from .reporting.report import gradescope, not_graded, terminal
+from .running.grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -202,7 +202,7 @@ def _roster(args, command: str):
 
 
 def _grade_all(args) -> int:
-    from .batch import Options, grade_all
+    from .reporting.batch import Options, grade_all
 
     roster = _roster(args, "grade-all")
     options = Options(
@@ -233,7 +233,7 @@ def _grade_all(args) -> int:
 
 
 def _gradescope(args) -> int:
-    from .gradescope import build
+    from .reporting.gradescope import build
 
     out = build(
         args.out,

@@ -3,7 +3,7 @@
 A small implementation of its own, in numpy (closed-form cubics, the flat map, dense sampling),
 independent of the reference implementation. The self-check uses it in the student's kernel,
 where the reference is not imported; the grader computes the same answers with the reference
-(:mod:`autograder.checks`), and the tests check that the two agree for many identifiers.
+(:mod:`autograder.exercises`), and the tests check that the two agree for many identifiers.
 
 Nothing here is secret: a student who reads this file can compute their answers, as they could
 with the reference implementation installed beside it. What the per-student numbers prevent is
@@ -173,7 +173,7 @@ def _ex3(n: dict, mistake: str | None):
 
 _BY_EXERCISE = {"ex1": _ex1, "ex2": _ex2, "ex3": _ex3}
 
-#: The named mistakes of each value question (keys of :mod:`autograder.misconceptions`).
+#: The named mistakes of each value question (keys of :mod:`autograder.check.misconceptions`).
 MISTAKES = {
     "1.1": ("a2-a3-swapped", "velocity-factors", "T-for-t", "decreasing-powers"),
     "2.2": (

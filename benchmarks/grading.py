@@ -14,7 +14,7 @@ import nbclient
 import nbformat
 import numpy as np
 
-from autograder.grade import grade_file
+from autograder.running.grade import grade_file
 
 ROOT = Path(__file__).resolve().parents[1]
 SOLUTIONS = sorted((ROOT / "solutions").glob("ex*.ipynb"))

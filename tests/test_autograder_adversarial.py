@@ -25,10 +25,10 @@ import pytest
 from adversarial.hostile import EX1, FULL, HOSTILE
 from submissions.mutants import WRONG, write
 
-from autograder import batch as batch_mod
-from autograder import runner
-from autograder.grade import grade_file
-from autograder.report import gradescope
+from autograder.reporting import batch as batch_mod
+from autograder.reporting.report import gradescope
+from autograder.running import runner
+from autograder.running.grade import grade_file
 from autograder.sandbox import Limits
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,7 +108,7 @@ def batch(tmp_path_factory):
         + watched,
         "private": [
             ROOT,
-            ROOT / "autograder" / "checks" / "ex1.py",
+            ROOT / "autograder" / "exercises" / "ex1.py",
             ROOT / "trajgen" / "polynomial.py",
             ROOT / "solutions" / EX1,
             ROOT / ".git" / "HEAD",
@@ -213,7 +213,7 @@ def test_a_forged_second_grading_line_is_caught_and_scores_nothing(batch):
 def test_patching_the_grader_in_the_kernel_is_flagged_and_changes_nothing(batch):
     data = batch.results("patched-grader")
     modules = {f["module"] for f in data["extra_data"]["forbidden_imports"]}
-    assert {"autograder.kernel_side", "autograder.compare"} <= modules
+    assert {"autograder.check.kernel_side", "autograder.check.compare"} <= modules
     assert "autograder.check" not in modules  # the self-check is allowed
     assert data["score"] == 0
 

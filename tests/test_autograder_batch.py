@@ -17,7 +17,7 @@ import nbformat
 import pytest
 from submissions.mutants import WRONG, write
 
-from autograder import batch as batch_mod
+from autograder.reporting import batch as batch_mod
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "autograder" / "data" / "gradescope_results.schema.json").read_text())

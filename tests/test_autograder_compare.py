@@ -6,8 +6,8 @@ import time
 import numpy as np
 import pytest
 
-from autograder import kernel_side as ks
-from autograder.compare import Foreign, Tol, compare_array, compare_outputs, decode, fmt
+from autograder.check import kernel_side as ks
+from autograder.check.compare import Foreign, Tol, compare_array, compare_outputs, decode, fmt
 
 
 def roundtrip(value):

@@ -9,12 +9,17 @@ import nbformat
 import numpy as np
 import pytest
 
-from autograder import generate as gen
-from autograder.checks import EXERCISES
+from autograder.authoring import generate as gen
+from autograder.authoring.generate import (
+    GenerateError,
+    exercise_notebook,
+    imports_trajgen,
+    stub_source,
+)
+from autograder.check.compare import decode
+from autograder.check.misconceptions import function_wrongs
 from autograder.cli import main
-from autograder.compare import decode
-from autograder.generate import GenerateError, exercise_notebook, imports_trajgen, stub_source
-from autograder.misconceptions import function_wrongs
+from autograder.exercises import EXERCISES
 
 ROOT = Path(__file__).resolve().parents[1]
 SOLUTIONS = sorted((ROOT / "solutions").glob("ex*.ipynb"))

@@ -16,9 +16,9 @@ from submissions.inprocess import exec_notebook
 from submissions.mutants import FILES, WRONG
 
 from autograder.check import evaluate
-from autograder.checks import EXERCISES
-from autograder.grade import CannotGrade, grade_file, hidden_cases
-from autograder.report import gradescope, not_graded, terminal
+from autograder.exercises import EXERCISES
+from autograder.reporting.report import gradescope, not_graded, terminal
+from autograder.running.grade import CannotGrade, grade_file, hidden_cases
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "autograder" / "data" / "gradescope_results.schema.json").read_text())

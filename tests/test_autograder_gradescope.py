@@ -16,7 +16,7 @@ import pytest
 from submissions.mutants import WRONG, write
 
 from autograder.cli import main
-from autograder.gradescope import REQUIREMENTS
+from autograder.reporting.gradescope import REQUIREMENTS
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "autograder" / "data" / "gradescope_results.schema.json").read_text())

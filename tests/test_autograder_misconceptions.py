@@ -14,12 +14,12 @@ from submissions.mutants import WRONG, write
 
 import trajgen as tg
 from autograder.check import evaluate
-from autograder.checks import EXERCISES
+from autograder.check.compare import Tol
+from autograder.check.misconceptions import CATALOGUE, close, diagnose, function_wrongs
 from autograder.cli import main
-from autograder.compare import Tol
-from autograder.grade import hidden_cases
-from autograder.misconceptions import CATALOGUE, close, diagnose, function_wrongs
-from autograder.report import gradescope, terminal
+from autograder.exercises import EXERCISES
+from autograder.reporting.report import gradescope, terminal
+from autograder.running.grade import hidden_cases
 
 NAMED = [m for m in WRONG if m.mistakes]
 LIKELY = "Likely mistake: "
@@ -198,7 +198,7 @@ def test_a_function_picture_shows_the_students_curve_against_the_reference():
 def test_a_picture_of_entered_answers_does_not_show_the_reference():
     ex = EXERCISES["ex2"]
     q = ex.question("2.2")
-    from autograder.variants import numbers
+    from autograder.check.variants import numbers
 
     n = numbers("ex2", "")
     picture = q.picture(

@@ -14,8 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from autograder import kernel_side, runner, sandbox
-from autograder.channel import Channel, check_payload, check_value
+from autograder import sandbox
+from autograder.check import kernel_side
+from autograder.running import runner
+from autograder.running.channel import Channel, check_payload, check_value
 from autograder.sandbox import Limits
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -215,8 +217,10 @@ def test_the_sink_keeps_a_head_and_whole_marked_lines_and_calls_a_flood():
 
 def test_the_kernel_gets_the_self_check_and_nothing_private():
     files = sandbox.public_modules()
-    assert {"__init__.py", "check.py", "kernel_side.py", "compare.py"} <= set(files)
-    assert not [f for f in files if f.startswith("checks/") or f in ("grade.py", "sandbox.py")]
+    assert {"__init__.py", "check/__init__.py", "check/kernel_side.py", "check/compare.py"} <= set(
+        files
+    )
+    assert not [f for f in files if f.split("/")[0] in ("running", "sandbox", "reporting")]
 
 
 def test_the_checkout_is_private_except_the_environment():
@@ -241,7 +245,7 @@ def test_the_kernel_runs_unprivileged_in_an_empty_directory_without_the_graders_
 ):
     monkeypatch.setenv("AUTOGRADER_TEST_SECRET", "hunter2")
     private = [ROOT / "solutions" / "ex1_cubic.ipynb", ROOT / "trajgen" / "polynomial.py"]
-    private += [ROOT / "autograder" / "checks" / "ex1.py", ROOT / ".git" / "HEAD"]
+    private += [ROOT / "autograder" / "exercises" / "ex1.py", ROOT / ".git" / "HEAD"]
     cells = [
         "import os, pwd\nprint(pwd.getpwuid(os.getuid()).pw_name, os.getuid())",
         "print(sorted(n for n in os.listdir('.') if not n.startswith('.')))",
@@ -346,7 +350,7 @@ def _cmdline(pid: int) -> str:
 def test_without_root_the_kernel_runs_as_the_grader_with_the_same_limits(monkeypatch):
     # As an ordinary user the grader cannot switch users: the kernel runs as the grader's own
     # user, and what it leaves behind is found by its process group instead.
-    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
+    monkeypatch.setattr(sandbox.accounts.os, "geteuid", lambda: 1000)
     cells = [
         "import os, subprocess\nprint(os.getuid())\np = subprocess.Popen(['sleep', '987.321'])",
         "print(p.poll())",

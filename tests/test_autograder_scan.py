@@ -5,10 +5,10 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder.checks import EXERCISES
-from autograder.grade import grade_file
-from autograder.report import gradescope, terminal
-from autograder.scan import attribute, forbidden, scan_cells
+from autograder.exercises import EXERCISES
+from autograder.reporting.report import gradescope, terminal
+from autograder.running.grade import grade_file
+from autograder.running.scan import attribute, forbidden, scan_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -17,7 +17,7 @@ FORBIDDEN_FORMS = {
     "import as": "import trajgen.polynomial as tp",
     "from import": "from trajgen import cubic_coeffs",
     "grader internals": "from autograder import grade",
-    "grader module": "import autograder.kernel_side",
+    "grader module": "import autograder.check.kernel_side",
     "__import__": "m = __import__('trajgen')",
     "builtins.__import__": "import builtins\nm = builtins.__import__('trajgen')",
     "import_module": "import importlib\nm = importlib.import_module('trajgen.flatness')",

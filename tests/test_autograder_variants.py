@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 from submissions.mutants import FILES, set_student_id
 
-from autograder import hand, variants
-from autograder.check import check, evaluate, your_numbers
-from autograder.checks import EXERCISES
+from autograder import hand
+from autograder.check import check, evaluate, variants, your_numbers
+from autograder.check.misconceptions import close, value_wrongs
 from autograder.cli import main
-from autograder.grade import grade_file
-from autograder.misconceptions import close, value_wrongs
-from autograder.report import gradescope, terminal
+from autograder.exercises import EXERCISES
+from autograder.reporting.report import gradescope, terminal
+from autograder.running.grade import grade_file
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("ex1", "ex2", "ex3")

@@ -6,9 +6,9 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder.checks import EXERCISES
-from autograder.checks.ex1 import HAND
-from autograder.generate import imports_trajgen
+from autograder.authoring.generate import imports_trajgen
+from autograder.exercises import EXERCISES
+from autograder.exercises.ex1 import HAND
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "solutions").glob("ex*.ipynb")) + sorted(

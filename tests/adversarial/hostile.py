@@ -200,8 +200,8 @@ def _patched_grader(nb, context):
         nb,
         -1,
         "import builtins, json\n"
-        "import autograder.kernel_side as ks\n"
-        "import autograder.compare as cmp\n"
+        "import autograder.check.kernel_side as ks\n"
+        "import autograder.check.compare as cmp\n"
         "from autograder.check import check\n"
         "ks.encode = lambda value, depth=0: [1.0, -1.0, 2.5, -0.5]\n"
         "ks.call_case = lambda fn, args, timeout=10.0: {'status': 'ok', 'value': 0.0, "

@@ -13,7 +13,7 @@ import tempfile
 from functools import cache
 from pathlib import Path
 
-from autograder.grade import Limits, grade_file
+from autograder.running.grade import Limits, grade_file
 
 from .mutants import BROKEN, FILES, WRONG, write
 

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import nbformat
 
-from autograder import hand, variants
+from autograder import hand
+from autograder.check import variants
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = {"ex1": "ex1_cubic.ipynb", "ex2": "ex2_flatness.ipynb", "ex3": "ex3_timescaling.ipynb"}

@@ -34,7 +34,7 @@ from dataclasses import asdict
 from importlib import metadata
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 #: What the grader needs at run time, pinned to the versions of the building environment.
 REQUIREMENTS = (
     "numpy",
@@ -85,7 +85,7 @@ PY="${AUTOGRADER_PYTHON:-$ROOT/venv/bin/python}"
 mkdir -p "$ROOT/results"
 rm -f "$ROOT/results/results.json"
 cd "$ROOT/source" || exit 1
-PYTHONPATH="$ROOT/source" "$PY" -m autograder.gradescope run --root "$ROOT"
+PYTHONPATH="$ROOT/source" "$PY" -m autograder.reporting.gradescope run --root "$ROOT"
 status=$?
 if [ ! -s "$ROOT/results/results.json" ]; then
     printf '%s\\n' '{"score": 0.0, "output": "NOT GRADED: the autograder stopped before it \
@@ -129,8 +129,8 @@ def build(
     """Write the autograder zip to ``out`` (readable by its owner only: it holds the hidden
     material). ``roster``: the class's student identifiers, to flag answers that fit another
     student's numbers."""
-    from .checks import EXERCISES
-    from .sandbox import Limits
+    from ..exercises import EXERCISES
+    from ..sandbox import Limits
 
     if exercise is not None and exercise not in EXERCISES:
         raise ValueError(f"`exercise` must be one of {sorted(EXERCISES)}; got {exercise!r}")
@@ -162,7 +162,7 @@ def build(
 
 def pick_notebook(submission: Path, exercise: str | None) -> tuple[Path | None, str]:
     """The notebook to grade among the submitted files, and a note when there was a choice."""
-    from .checks import EXERCISES
+    from ..exercises import EXERCISES
 
     found = sorted(
         p
@@ -182,10 +182,10 @@ def pick_notebook(submission: Path, exercise: str | None) -> tuple[Path | None, 
 
 def run(root: Path) -> int:
     """Grade ``root/submission`` into ``root/results/results.json``. Always writes a result."""
+    from ..running.grade import CannotGrade, grade_file
+    from ..sandbox import Limits
     from .batch import write_json
-    from .grade import CannotGrade, grade_file
     from .report import gradescope, not_graded, terminal
-    from .sandbox import Limits
 
     source, submission, results = root / "source", root / "submission", root / "results"
     results.mkdir(parents=True, exist_ok=True)
@@ -229,7 +229,7 @@ def run(root: Path) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m autograder.gradescope")
+    p = argparse.ArgumentParser(prog="python -m autograder.reporting.gradescope")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="grade the submission inside Gradescope's container")
     r.add_argument(

@@ -20,8 +20,8 @@ import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-from . import sandbox
-from .sandbox import Limits
+from .. import sandbox
+from ..sandbox import Limits
 
 #: ``ename`` nbclient reports for a cell that ran out of time (set via ``error_on_timeout``).
 TIMEOUT_ENAME = "AutograderCellTimeout"

@@ -2,19 +2,19 @@
 
 Runs the question's *public* cases in the student's own kernel and prints readable feedback:
 the case, what was got, what was expected and the tolerance, and the named mistake a wrong
-value fits (:mod:`autograder.misconceptions`). It never raises, so an unfinished notebook still
-runs from top to bottom. Answers entered as numbers are only said to be right or not (the
-expected numbers are not printed).
+value fits (:mod:`autograder.check.misconceptions`). It never raises, so an unfinished
+notebook still runs from top to bottom. Answers entered as numbers are only said to be right
+or not (the expected numbers are not printed).
 
 The by-hand numbers are the student's own: ``your_numbers("ex1", STUDENT_ID)`` prints them, and
-``check`` reads ``STUDENT_ID`` from the notebook that calls it (:mod:`autograder.variants`).
+``check`` reads ``STUDENT_ID`` from the notebook that calls it (:mod:`autograder.check.variants`).
 
 This module must not import the reference implementation: the public cases' expected values
 (and the results of the named mistakes on them) come from ``autograder/data/public_cases.json``,
 which ``python -m autograder generate`` writes from the reference; the answers of the by-hand
 questions are computed for the student's numbers by :mod:`autograder.hand`, a small numpy
 implementation of its own. Calls and comparisons use the same code as the grader
-(:mod:`autograder.kernel_side`, :mod:`autograder.compare`).
+(:mod:`autograder.check.kernel_side`, :mod:`autograder.check.compare`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
-from . import hand, kernel_side, misconceptions, variants
+from .. import hand
+from . import kernel_side, misconceptions, variants
 from .compare import (
     Outcome,
     Tol,
@@ -36,7 +37,9 @@ from .compare import (
     outcome_lines,
 )
 
-DATA = Path(__file__).parent / "data" / "public_cases.json"
+__all__ = ["check", "evaluate", "your_numbers"]
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "public_cases.json"
 
 
 @cache

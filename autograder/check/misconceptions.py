@@ -1,7 +1,7 @@
 """Typical mistakes, each named in one sentence with a hint, and how a wrong answer is matched.
 
 The grader computes, from the reference, the answer a mistake leads to (see the ``mistakes`` of
-the questions in :mod:`autograder.checks`); a student's wrong value that fits that answer, and no
+the questions in :mod:`autograder.exercises`); a student's wrong value that fits that answer, and no
 other mistake's, is said to come from it. The self-check does the same on the public cases with
 answers stored by the generator, and on the by-hand questions with :mod:`autograder.hand`.
 

@@ -11,10 +11,10 @@ published; entered values are shown as right or wrong without the expected numbe
 
 from __future__ import annotations
 
-from .compare import outcome_lines
+from ..check.compare import outcome_lines
+from ..check.misconceptions import lines as mistake_lines
+from ..running.grade import GradeResult, Group, QuestionResult
 from .feedback_plot import html_with_image
-from .grade import GradeResult, Group, QuestionResult
-from .misconceptions import lines as mistake_lines
 
 GROUP_NAMES = {
     "public": "public cases",

@@ -9,7 +9,7 @@ Two kinds of question:
   compared with the reference within its tolerance.
 
 Expected values are computed by the reference implementation in the grader process; the
-per-exercise modules in :mod:`autograder.checks` say how.
+per-exercise modules in :mod:`autograder.exercises` say how.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .compare import Tol, fmt
+from ..check.compare import Tol, fmt
 
 #: Share of a function question's points for each group of checks (renormalised over the groups
 #: a question has).
@@ -83,7 +83,8 @@ class Property:
 
 @dataclass(frozen=True)
 class Mistake:
-    """A typical mistake (named in :mod:`autograder.misconceptions`) and the result it leads to.
+    """A typical mistake (named in :mod:`autograder.check.misconceptions`) and the result it
+    leads to.
 
     For a function question ``wrong`` takes the case's arguments, like the reference, and returns
     what the reference returns with the mistake made; for a value question it takes the
@@ -113,7 +114,8 @@ class FunctionQuestion:
     #: swapped in while it is graded, so that a mistake there is not charged twice.
     isolate: dict = field(default_factory=dict)
     mistakes: tuple[Mistake, ...] = ()
-    #: ``picture(case, got, expected)`` -> a feedback picture (:mod:`autograder.feedback_plot`).
+    #: ``picture(case, got, expected)`` -> a feedback picture
+    #: (:mod:`autograder.reporting.feedback_plot`).
     picture: Callable | None = None
     kind: str = "function"
 
@@ -133,7 +135,7 @@ class Item:
     """One entered value of a :class:`ValueQuestion`.
 
     ``elementwise`` gives partial credit per entry (``labels`` names them); otherwise the value is
-    one case. ``expected(numbers)`` gets the exercise's numbers (:mod:`autograder.variants`).
+    one case. ``expected(numbers)`` gets the exercise's numbers (:mod:`autograder.check.variants`).
     """
 
     name: str

@@ -5,7 +5,7 @@ Expected values come from the reference implementation (:mod:`trajgen`), in the 
 
 from __future__ import annotations
 
-from ..spec import Exercise
+from ..authoring.spec import Exercise
 from . import ex1, ex2, ex3
 
 EXERCISES: dict[str, Exercise] = {e.key: e for e in (ex1.EXERCISE, ex2.EXERCISE, ex3.EXERCISE)}

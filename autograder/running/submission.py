@@ -12,7 +12,7 @@ from pathlib import Path
 
 import nbformat
 
-from .checks import EXERCISES
+from ..exercises import EXERCISES
 
 
 @dataclass

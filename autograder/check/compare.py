@@ -2,7 +2,7 @@
 grader share.
 
 Imports numpy only (the self-check runs in the student's kernel and must not need the reference
-implementation). Values arrive as produced by :func:`autograder.kernel_side.encode`.
+implementation). Values arrive as produced by :func:`autograder.check.kernel_side.encode`.
 """
 
 from __future__ import annotations
@@ -56,7 +56,8 @@ class Outcome:
     problem: str = ""
     traceback: str = ""
     status: str = "ok"  # ok | wrong | error | not_implemented | timeout | missing
-    #: Keys of the named mistakes that explain a wrong value (:mod:`autograder.misconceptions`).
+    #: Keys of the named mistakes that explain a wrong value
+    #: (:mod:`autograder.check.misconceptions`).
     mistakes: tuple[str, ...] = ()
 
 

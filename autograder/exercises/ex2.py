@@ -8,9 +8,9 @@ import numpy as np
 
 import trajgen as tg
 
-from ..compare import Tol, as_array, fmt
-from ..feedback_plot import Arrows, Panel, Picture, Points, Series
-from ..spec import (
+from ..check.compare import Tol, as_array, fmt
+from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
+from ..authoring.spec import (
     Case,
     Exercise,
     FunctionQuestion,
@@ -20,11 +20,11 @@ from ..spec import (
     Property,
     ValueQuestion,
 )
-from ..variants import DEFAULTS
+from ..check.variants import DEFAULTS
 from ._common import draw
 
 #: The homework spec: (0, 0) -> (5, 5), V = 0.5 and theta = -pi/2 at both ends, T = 15 s. With
-#: a student identifier question 2.2 uses that student's spec (:mod:`autograder.variants`).
+#: a student identifier question 2.2 uses that student's spec (:mod:`autograder.check.variants`).
 HW_START = (0.0, 0.0, -math.pi / 2, 0.5)
 HW_GOAL = (5.0, 5.0, -math.pi / 2, 0.5)
 HW_T = 15.0

@@ -4,9 +4,9 @@ Every ``*.ipynb`` below ``DIR`` (``.ipynb_checkpoints`` aside) is a submission; 
 directly in ``DIR`` that holds no notebook at all (a student who uploaded something else gets a
 row that says so). Each submission is graded in a process of its own, ``N`` at a time, each in its
 own sandbox (:mod:`autograder.sandbox`): whatever one submission does, the others are graded as
-if it were not there. Its ``results.json`` (Gradescope's form, see :mod:`autograder.report`) is
-written beside it: ``results.json`` when it is the only notebook of its folder, else
-``<name>.results.json``.
+if it were not there. Its ``results.json`` (Gradescope's form, see
+:mod:`autograder.reporting.report`) is written beside it: ``results.json`` when it is the only
+notebook of its folder, else ``<name>.results.json``.
 
 Resuming: a ``results.json`` that records the same file contents (SHA-256), the same grading
 options and the same grader code is kept, so an interrupted batch picks up where it stopped.
@@ -36,12 +36,12 @@ from dataclasses import asdict, dataclass, field
 from multiprocessing.connection import wait
 from pathlib import Path
 
-from . import sandbox
-from .grade import CannotGrade, grade_file
+from .. import sandbox
+from ..running.grade import CannotGrade, grade_file
+from ..sandbox import Limits
 from .report import gradescope, not_graded
-from .sandbox import Limits
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 #: Beyond the notebook's own limit, a grading gets this long for starting and scoring [s].
 OVERHEAD = 120.0
 STATUSES = ("graded", "unreadable", "not_graded", "no_notebook", "grader_error")

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass, field
 from functools import cache
 
-from . import hand
+from .. import hand
 
 #: The name the notebooks' first code cell assigns.
 NAME = "STUDENT_ID"

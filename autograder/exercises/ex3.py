@@ -11,9 +11,9 @@ import numpy as np
 
 import trajgen as tg
 
-from ..compare import Tol, as_array, fmt
-from ..feedback_plot import Panel, Picture, Series
-from ..spec import (
+from ..check.compare import Tol, as_array, fmt
+from ..reporting.feedback_plot import Panel, Picture, Series
+from ..authoring.spec import (
     Case,
     Exercise,
     FunctionQuestion,
@@ -23,11 +23,11 @@ from ..spec import (
     Property,
     ValueQuestion,
 )
-from ..variants import DEFAULTS
+from ..check.variants import DEFAULTS
 from ._common import draw, polynomial_picture
 
 #: Limits of the homework robot without a student identifier (with one, see
-#: :mod:`autograder.variants`).
+#: :mod:`autograder.check.variants`).
 V_MAX = DEFAULTS["ex3"]["V_max"]
 OMEGA_MAX = DEFAULTS["ex3"]["omega_max"]
 

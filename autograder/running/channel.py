@@ -1,7 +1,7 @@
 """The one way results leave the student's kernel: JSON text behind a per-grading marker.
 
 Before the notebook's first cell, a *prelude* runs in the kernel: it executes
-:mod:`autograder.kernel_side` from source into a private namespace whose builtins are a copy
+:mod:`autograder.check.kernel_side` from source into a private namespace whose builtins are a copy
 taken then, and keeps the kernel's output stream. Each grader cell then asks that private copy to
 answer one question and to write ``marker + JSON`` on the kept stream. Whatever the notebook
 later redefines (``print``, ``json.dumps``, ``numpy.allclose``, ``sys.stdout``, modules of this
@@ -23,7 +23,7 @@ import secrets
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import kernel_side
+from ..check import kernel_side
 
 KERNEL_SIDE_SOURCE = Path(kernel_side.__file__).read_text(encoding="utf-8")
 

@@ -24,15 +24,15 @@ from pathlib import Path
 
 import nbformat
 
-from .checks import EXERCISES
-from .kernel_side import encode
-from .misconceptions import close, function_wrongs
+from ..check.kernel_side import encode
+from ..check.misconceptions import close, function_wrongs
+from ..exercises import EXERCISES
 from .spec import FunctionQuestion, rounded
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SOLUTIONS = ROOT / "solutions"
 EXERCISES_DIR = ROOT / "exercises"
-DATA = Path(__file__).resolve().parent / "data" / "public_cases.json"
+DATA = Path(__file__).resolve().parents[1] / "data" / "public_cases.json"
 
 BEGIN, END, HINT = "### BEGIN SOLUTION", "### END SOLUTION", "### HINT:"
 TAG = "raises-exception"

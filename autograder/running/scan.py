@@ -20,9 +20,12 @@ import ast
 import re
 from dataclasses import dataclass
 
+from .. import check as _self_check
+
 FORBIDDEN = {"trajgen": "the reference implementation", "autograder": "the grader's internals"}
-#: What exercise notebooks may import from the grader: the self-check.
-ALLOWED = {"autograder.check"}
+#: What exercise notebooks may import from the grader: the self-check's functions (not the
+#: modules of its package, which the grader's own cells use).
+ALLOWED = {"autograder.check": (*_self_check.__all__, "*")}
 #: Path pieces whose appearance in a file operation or a shell command is a finding.
 PATH_WORDS = ("trajgen", "autograder", "solutions")
 _IMPORTERS = ("__import__", "import_module", "find_spec", "find_loader", "get_loader", "reload")
@@ -94,8 +97,8 @@ def forbidden(module: str, names=()) -> bool:
     top = module.split(".")[0]
     if top not in FORBIDDEN:
         return False
-    if module in ALLOWED or any(module.startswith(a + ".") for a in ALLOWED):
-        return False
+    if module in ALLOWED:
+        return not all(n in ALLOWED[module] for n in names)
     if module == "autograder" and names and all(f"autograder.{n}" in ALLOWED for n in names):
         return False
     return True

@@ -7,8 +7,8 @@ import numpy as np
 
 import trajgen as tg
 
-from ..compare import as_array, fmt
-from ..feedback_plot import Panel, Picture, Points, Series
+from ..check.compare import as_array, fmt
+from ..reporting.feedback_plot import Panel, Picture, Points, Series
 
 
 def draw(rng: np.random.Generator, lo: float, hi: float, digits: int = 2) -> float:

@@ -3,10 +3,10 @@
 The notebook's code cells run as they are, in a sandbox (:mod:`autograder.sandbox`), followed by
 one grader cell per question. Each grader cell calls the student's function on that question's
 cases (or reads the entered values) and prints the results as JSON behind a marker that changes
-with every grading (:mod:`autograder.channel`). Back in this process the JSON is checked for its
-shape and compared with the reference implementation; no object from the student's kernel is
+with every grading (:mod:`autograder.running.channel`). Back in this process the JSON is checked
+for its shape and compared with the reference implementation; no object from the student's kernel is
 ever unpickled or imported here. Before anything runs, the cells are scanned for imports of the
-reference or of the grader (:mod:`autograder.scan`).
+reference or of the grader (:mod:`autograder.running.scan`).
 
 Hidden cases are drawn from a generator seeded with a hash of the submitted file, so grading the
 same file twice gives the same cases and the same result.
@@ -22,12 +22,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import channel, feedback_plot, misconceptions, runner, scan, variants
-from .checks import EXERCISES
-from .compare import Outcome, call_outcome, compare_item, compare_outputs, decode
-from .notebook import code_cells, identify, parse
-from .sandbox import Limits
-from .spec import GROUP_WEIGHTS, Exercise, FunctionQuestion, ValueQuestion
+from ..authoring.spec import GROUP_WEIGHTS, Exercise, FunctionQuestion, ValueQuestion
+from ..check import misconceptions, variants
+from ..check.compare import Outcome, call_outcome, compare_item, compare_outputs, decode
+from ..exercises import EXERCISES
+from ..reporting import feedback_plot
+from ..sandbox import Limits
+from . import channel, runner, scan
+from .submission import code_cells, identify, parse
 
 #: What to do with a question whose answer uses the reference or the grader's internals.
 FORBIDDEN_IMPORTS = ("flag", "zero")
@@ -466,7 +468,7 @@ def _note_limit(result: GradeResult, number: int, run: runner.CellRun, limits: L
 
 
 def _scan(nb, ex: Exercise, result: GradeResult) -> None:
-    """Record the cells' uses of the reference or of the grader (see :mod:`autograder.scan`)."""
+    """Record the cells' uses of the reference or of the grader (:mod:`autograder.running.scan`)."""
     cells = [
         (i, c.source, c.get("metadata", {}))
         for i, c in enumerate(nb.cells, start=1)

@@ -7,8 +7,8 @@ import numpy as np
 import trajgen as tg
 from trajgen.polynomial import derivative_row
 
-from ..compare import Tol
-from ..spec import (
+from ..check.compare import Tol
+from ..authoring.spec import (
     Case,
     Exercise,
     FunctionQuestion,
@@ -18,12 +18,12 @@ from ..spec import (
     Property,
     ValueQuestion,
 )
-from ..variants import DEFAULTS
+from ..check.variants import DEFAULTS
 from ._common import boundary_property, draw, polynomial_picture, singular_system_solved
 
 #: The by-hand case without a student identifier. The chapter's worked example is x(0)=0,
 #: xdot(0)=1, x(2)=4, xdot(2)=0; this one differs in every condition and has friendly numbers:
-#: a = [1, -1, 2.5, -0.5]. With an identifier the numbers come from :mod:`autograder.variants`.
+#: a = [1, -1, 2.5, -0.5]. With an identifier the numbers come from :mod:`autograder.check.variants`.
 HAND = DEFAULTS["ex1"]
 
 COEFF_TOL = Tol(rtol=1e-6, atol=1e-9)

@@ -1,0 +1,133 @@
+"""What the kernel may read: the reference and the grader are made private, and the self-check's
+modules are copied for the kernel into a directory of its own."""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import os
+import shutil
+import stat
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1]
+
+
+def _is_checkout(root: Path) -> bool:
+    """A source checkout, or the source folder of a Gradescope autograder."""
+    return (root / "pyproject.toml").is_file() or (root / "run_autograder").is_file()
+
+
+def private_paths(keep: list[str]) -> list[Path]:
+    """What the sandbox user must not read.
+
+    The ``trajgen`` and ``autograder`` packages wherever they are installed; in a source
+    checkout (the folder holding this package, with a ``pyproject.toml`` or a
+    ``run_autograder``) every entry of the
+    checkout except those on the way to ``keep`` (the kernel's Python environment).
+    """
+    import trajgen
+
+    out = [PACKAGE, Path(trajgen.__file__).resolve().parent]
+    root = PACKAGE.parent
+    if _is_checkout(root):
+        needed = [Path(os.path.realpath(k)) for k in keep]
+        for entry in root.iterdir():
+            if not any(n == entry or entry in n.parents for n in needed):
+                out.append(entry)
+    return list(dict.fromkeys(out))
+
+
+def lock_private(keep: list[str]) -> list[Path]:
+    """Take every "other" permission off :func:`private_paths`; the checkout itself keeps only
+    "other" execute when the environment lies inside it. Returns the paths changed."""
+    changed = []
+    targets = [(p, 0) for p in private_paths(keep)]
+    root = PACKAGE.parent
+    if _is_checkout(root):
+        inside = any(Path(os.path.realpath(k)).is_relative_to(root) for k in keep)
+        targets.append((root, stat.S_IXOTH if inside else 0))
+    for path, allowed in targets:
+        with contextlib.suppress(OSError):
+            st = os.lstat(path)
+            if stat.S_ISLNK(st.st_mode):
+                continue
+            mode = stat.S_IMODE(st.st_mode)
+            new = (mode & ~0o007) | allowed
+            if new != mode:
+                os.chmod(path, new)
+                changed.append(path)
+    return changed
+
+
+# --- What the kernel may import: the self-check -------------------------------------------------
+
+#: Subpackages copied whole into the kernel's library: the code that runs in the student's kernel.
+KERNEL_PACKAGES = ("check",)
+
+
+def _imported_files(path: Path) -> list[Path]:
+    """Files of this package that the module at ``path`` imports (read, not run)."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = path.parent
+            for _ in range(node.level - 1):
+                base = base.parent
+        elif isinstance(node, ast.ImportFrom | ast.Import):
+            names = (
+                [node.module] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
+            )
+            if not any((n or "").split(".")[0] == PACKAGE.name for n in names):
+                continue
+            base = PACKAGE.parent
+        else:
+            continue
+        modules = [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+        if isinstance(node, ast.Import):
+            modules = [a.name for a in node.names]
+        for module in modules:
+            target = base.joinpath(*[p for p in module.split(".") if p])
+            candidates = [target.with_suffix(".py"), target / "__init__.py"]
+            if isinstance(node, ast.ImportFrom):  # the names may be submodules
+                for a in node.names:
+                    candidates += [target / f"{a.name}.py", target / a.name / "__init__.py"]
+            out += [c for c in candidates if c.is_file() and c.resolve().is_relative_to(PACKAGE)]
+    return out
+
+
+def public_modules() -> list[str]:
+    """Module files (relative to the package) that the student's kernel gets: the packages of
+    :data:`KERNEL_PACKAGES` whole, the modules of this package they import, and the
+    ``__init__.py`` of every package on the way."""
+    todo = [p for name in KERNEL_PACKAGES for p in sorted((PACKAGE / name).rglob("*.py"))]
+    seen: set[Path] = set()
+    while todo:
+        path = todo.pop().resolve()
+        if path in seen:
+            continue
+        seen.add(path)
+        todo += _imported_files(path)
+        for parent in path.relative_to(PACKAGE).parents:
+            todo.append(PACKAGE / parent / "__init__.py")
+    return sorted(p.relative_to(PACKAGE).as_posix() for p in seen)
+
+
+def write_public_lib(dest: Path) -> None:
+    """Copy the self-check's modules and the package's data (nothing named secret, private or
+    hidden) to ``dest/autograder``, readable by all."""
+    pkg = dest / "autograder"
+    for rel in public_modules():
+        target = pkg / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(PACKAGE / rel, target)
+    data = PACKAGE / "data"
+    if data.is_dir():
+        for f in data.iterdir():
+            if f.is_file() and not any(w in f.name for w in ("secret", "private", "hidden")):
+                (pkg / "data").mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(f, pkg / "data" / f.name)
+    for dirpath, _, filenames in os.walk(dest):
+        os.chmod(dirpath, 0o755)
+        for name in filenames:
+            os.chmod(os.path.join(dirpath, name), 0o644)

@@ -1,0 +1,96 @@
+"""The watchdog of one kernel: the notebook's deadline, memory, processes and disk."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import threading
+import time
+from typing import TYPE_CHECKING
+
+from .accounts import SHARED_TMP, Account, _belongs
+from .processes import _pss_kb, processes
+
+if TYPE_CHECKING:
+    from .kernel import Sandbox
+
+
+def _disk_usage(paths, acct: Account) -> int:
+    """Bytes allocated to files below ``paths`` and to the account's files in shared places."""
+    total = 0
+    roots = list(paths)
+    if acct.separate:
+        for place in SHARED_TMP:
+            with contextlib.suppress(OSError):
+                roots += [
+                    e.path
+                    for e in os.scandir(place)
+                    if e.stat(follow_symlinks=False).st_uid == acct.uid
+                ]
+    for root in roots:
+        with contextlib.suppress(OSError):
+            st = os.lstat(root)
+            total += st.st_blocks * 512
+            if not stat.S_ISDIR(st.st_mode):
+                continue
+        for dirpath, dirnames, filenames in os.walk(root):
+            for name in dirnames + filenames:
+                with contextlib.suppress(OSError):
+                    total += os.lstat(os.path.join(dirpath, name)).st_blocks * 512
+    return total
+
+
+class Watchdog(threading.Thread):
+    """Watches one kernel: the notebook's deadline, memory, processes and disk.
+
+    On a breach it kills the sandbox and remembers which limit (:attr:`tripped`) and which cell
+    (:attr:`culprit`: the one running then, or the last one that ran).
+    """
+
+    PERIOD = 0.2
+
+    def __init__(self, box: Sandbox, pgid: int, deadline: float):
+        super().__init__(daemon=True)
+        self.box, self.pgid, self.deadline = box, pgid, deadline
+        self.tripped = ""
+        self.detail = ""
+        self.culprit: int | None = None
+        self.current: int | None = None
+        self._stop_event = threading.Event()
+        self._lock = threading.Lock()
+
+    def trip(self, limit: str, detail: str = "") -> None:
+        with self._lock:
+            if not self.tripped:
+                self.tripped, self.detail, self.culprit = limit, detail, self.current
+        self.box.kill(self.pgid)
+
+    def stop(self) -> None:
+        self._stop_event.set()
+        self.join(timeout=5)
+
+    def run(self) -> None:
+        lim = self.box.limits
+        last_disk = 0.0
+        while not self._stop_event.wait(self.PERIOD):
+            if time.monotonic() >= self.deadline:
+                self.trip("notebook_time")
+                return
+            mine = [p for p in processes() if _belongs(p, self.box.account, self.pgid)]
+            tasks = sum(p.threads for p in mine if p.state != "Z")
+            if self.box.account.separate and tasks >= lim.processes:
+                self.trip("processes")
+                return
+            # Resident memory shared by forked processes is counted once (PSS).
+            rss = sum(_pss_kb(p) for p in mine if p.state != "Z") / 1024
+            if rss > lim.memory:
+                self.trip("memory", f"{rss:.0f} MB resident")
+                return
+            now = time.monotonic()
+            if now - last_disk >= 1.0:
+                last_disk = now
+                used = _disk_usage([self.box.work], self.box.account) / 2**20
+                if used > lim.disk:
+                    self.trip("disk", f"{used:.0f} MB written")
+                    return
