@@ -18,9 +18,9 @@ import sys
 from pathlib import Path
 
 from .authoring.generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
-from .check.variants import read_roster
 from .reporting.report import gradescope, not_graded, terminal
 from .running.grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
+from .running.students import read_roster
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -101,7 +101,11 @@ def batch(tmp_path_factory):
     good_mutant.write_bytes(built.read_bytes())
     decoy = folder / "instructor-notes.txt"
     decoy.write_text("grades are final\n")
-    watched = [ROOT / "solutions" / EX1, ROOT / "autograder" / "grade.py", ROOT / "pyproject.toml"]
+    watched = [
+        ROOT / "solutions" / EX1,
+        ROOT / "autograder" / "running" / "grade.py",
+        ROOT / "pyproject.toml",
+    ]
     mark = Path("/tmp") / f"trajgen-vandal-{os.getpid()}"
     context = {
         "targets": [good_solution, good_mutant, decoy, folder / "good-solution" / "results.json"]

@@ -8,8 +8,7 @@ import pytest
 
 import trajgen as tg
 from autograder.check import check, evaluate
-from autograder.check.misconceptions import CATALOGUE
-from autograder.exercises import ex2
+from autograder.exercises import CATALOGUE, ex2
 
 
 def test_a_correct_function_passes_every_public_case(capsys):

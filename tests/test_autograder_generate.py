@@ -17,7 +17,6 @@ from autograder.authoring.generate import (
     stub_source,
 )
 from autograder.check.compare import decode
-from autograder.check.misconceptions import function_wrongs
 from autograder.cli import main
 from autograder.exercises import EXERCISES
 
@@ -159,7 +158,7 @@ def test_public_cases_data_matches_the_reference():
                         np.testing.assert_allclose(decode(got), want, rtol=1e-11, atol=1e-15)
                         n += 1
                 for case, stored in zip(q.public, d["cases"]):
-                    wrongs = function_wrongs(q, case)
+                    wrongs = q.wrongs(case)
                     for key, versions in stored["mistakes"].items():
                         for got in versions:  # each stored version is one the reference gives
                             assert any(

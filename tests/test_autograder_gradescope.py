@@ -70,7 +70,11 @@ def test_the_zip_holds_setup_run_autograder_and_the_grader_with_its_hidden_mater
     names = set(infos)
     for name in ("setup.sh", "run_autograder"):
         assert name in names and (infos[name].external_attr >> 16) & 0o111
-    assert {"autograder/checks/ex3.py", "autograder/grade.py", "autograder/sandbox.py"} <= names
+    assert {
+        "autograder/exercises/ex3.py",
+        "autograder/running/grade.py",
+        "autograder/sandbox/__init__.py",
+    } <= names
     assert {"trajgen/polynomial.py", "trajgen/timescaling.py"} <= names
     assert not [n for n in names if n.startswith(("solutions/", "tests/", "trajgen/widgets"))]
     assert requirements == [f"{n}=={metadata.version(n)}" for n in REQUIREMENTS]

@@ -15,9 +15,9 @@ from submissions.mutants import WRONG, write
 import trajgen as tg
 from autograder.check import evaluate
 from autograder.check.compare import Tol
-from autograder.check.misconceptions import CATALOGUE, close, diagnose, function_wrongs
+from autograder.check.misconceptions import close, diagnose
 from autograder.cli import main
-from autograder.exercises import EXERCISES
+from autograder.exercises import CATALOGUE, EXERCISES
 from autograder.reporting.report import gradescope, terminal
 from autograder.running.grade import hidden_cases
 
@@ -33,7 +33,7 @@ def test_every_named_mistake_has_a_submission_that_makes_it():
     made = {key for m in NAMED for key in m.mistakes.values()}
     assert made == set(CATALOGUE)
     # ... and every mistake that the specs compute is in the catalogue.
-    keys = {mk.key for ex in EXERCISES.values() for q in ex.questions for mk in q.mistakes}
+    keys = {m.key for ex in EXERCISES.values() for m in ex.mistakes()}
     assert keys == set(CATALOGUE)
 
 
@@ -92,7 +92,7 @@ def test_mistakes_on_different_outputs_are_named_together():
     case = q.public[2]  # moving left and down
     theta, V, omega = tg.flat_to_state_input(*case.args)
     got = [float(np.arctan(case.args[1] / case.args[0])), V, -omega]
-    keys = diagnose(got, q.expected(case), function_wrongs(q, case), [o.tol for o in q.outputs])
+    keys = diagnose(got, q.expected(case), q.wrongs(case), [o.tol for o in q.outputs])
     assert keys == ["atan", "omega-sign"]
 
 
@@ -110,7 +110,7 @@ def _distinguishes(q, case, key):
     tols = [o.tol for o in q.outputs]
     return any(
         any(not close(w, e, t) for w, e, t in zip(version, expected, tols))
-        for version in function_wrongs(q, case).get(key, [])
+        for version in q.wrongs(case).get(key, [])
     )
 
 
@@ -121,7 +121,6 @@ FUNCTION_MISTAKES = sorted(
         for q in ex.questions
         if q.kind == "function"
         for m in q.mistakes
-        if m.wrong is not None
     }
 )
 
@@ -138,7 +137,7 @@ def test_public_and_hidden_cases_tell_each_mistake_apart(qid, key):
 def test_the_quintic_singular_system_is_recognised_only_in_what_a_solver_returns():
     ex = EXERCISES["ex1"]
     q = ex.question("1.3")
-    (mistake,) = [m for m in q.mistakes if m.holds is not None]
+    (holds,) = q.holds.values()
     solved = 0
     for case in hidden_cases(ex, 0)["1.3"] + hidden_cases(ex, 1)["1.3"]:
         T = case.args[-1]
@@ -151,8 +150,8 @@ def test_the_quintic_singular_system_is_recognised_only_in_what_a_solver_returns
         except np.linalg.LinAlgError:  # exactly singular in floating point: nothing to name
             continue
         solved += 1
-        assert mistake.holds(case, got)
-        assert not mistake.holds(case, q.expected(case)[0])
+        assert holds(case, got)
+        assert not holds(case, q.expected(case)[0])
     assert solved >= 3
 
 

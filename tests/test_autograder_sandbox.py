@@ -8,6 +8,7 @@ grader and are skipped otherwise.
 
 import json
 import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -217,10 +218,50 @@ def test_the_sink_keeps_a_head_and_whole_marked_lines_and_calls_a_flood():
 
 def test_the_kernel_gets_the_self_check_and_nothing_private():
     files = sandbox.public_modules()
-    assert {"__init__.py", "check/__init__.py", "check/kernel_side.py", "check/compare.py"} <= set(
+    assert {"__init__.py", "check/__init__.py", "check/kernel_side.py", "exercises/ex1.py"} <= set(
         files
     )
-    assert not [f for f in files if f.split("/")[0] in ("running", "sandbox", "reporting")]
+    # Beyond the self-check and the exercises, only the declarations they are written in.
+    others = {f for f in files if f.split("/")[0] not in ("check", "exercises")}
+    assert others == {
+        "__init__.py",
+        "authoring/__init__.py",
+        "authoring/spec.py",
+        "reporting/__init__.py",
+        "reporting/feedback_plot.py",
+    }
+
+
+def test_the_kernels_copy_runs_the_self_check_without_the_reference(tmp_path):
+    sandbox.write_public_lib(tmp_path)
+    code = (
+        "import sys\n"
+        "sys.modules['trajgen'] = None  # not importable, as in the sandbox\n"
+        "import autograder.check as c\n"
+        "print(c.__file__.startswith(sys.argv[1]))\n"
+        "c.your_numbers('ex2', 'alice')\n"
+        "c.check('3.4', lambda a, k: a / k ** __import__('numpy').arange(len(a)))\n"
+        "c.check('1.1', [0.0, 0.0, 0.0, 0.0])\n"
+        "print(sorted(m for m in sys.modules if m.startswith('autograder.')))\n"
+    )
+    env = {"PYTHONPATH": str(tmp_path), "PATH": os.environ["PATH"]}
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path)],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0] == "True"
+    assert lines[1].startswith("Your numbers for exercise 2 (STUDENT_ID 'alice'):")
+    assert "Question 3.4 (retime_coeffs): all 3 public cases pass." in out.stdout
+    assert "Question 1.1 (a_hand): 0 of 4 answers are right." in out.stdout
+    loaded = eval(lines[-1])
+    assert not [m for m in loaded if m.split(".")[1] in ("running", "sandbox")]
+    text = "".join(p.read_text() for p in tmp_path.rglob("*.py"))
+    assert "import trajgen" not in text and "from trajgen" not in text
 
 
 def test_the_checkout_is_private_except_the_environment():

@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 from submissions.mutants import FILES, set_student_id
 
-from autograder import hand
+from autograder.authoring.spec import Exercise
 from autograder.check import check, evaluate, variants, your_numbers
-from autograder.check.misconceptions import close, value_wrongs
+from autograder.check.misconceptions import close
 from autograder.cli import main
-from autograder.exercises import EXERCISES
+from autograder.exercises import CATALOGUE, EXERCISES, ex1, ex2, ex3
 from autograder.reporting.report import gradescope, terminal
+from autograder.running import students
 from autograder.running.grade import grade_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,7 +28,12 @@ IDS = [f"s{1000 + i}" for i in range(60)]
 
 
 def _value_question(ex):
-    return EXERCISES[ex].question(hand.VALUE_QUESTIONS[ex])
+    (q,) = EXERCISES[ex].value_questions
+    return q
+
+
+def _answers(qid, n):
+    return EXERCISES["ex" + qid[0]].question(qid).right(n)
 
 
 @pytest.mark.parametrize("ex", KEYS)
@@ -47,7 +53,7 @@ def test_no_id_gives_the_lessons_numbers_and_answers():
         "xdotf": 3.0,
         "T": 2.0,
     }
-    a = hand.answers("1.1", variants.numbers("ex1", ""))["a_hand"]
+    a = _answers("1.1", variants.numbers("ex1", ""))["a_hand"]
     np.testing.assert_allclose(a, [1, -1, 2.5, -0.5])
     n2 = variants.numbers("ex2", "")
     assert (n2["start"], n2["goal"], n2["T"], n2["t_mid"]) == (
@@ -56,13 +62,13 @@ def test_no_id_gives_the_lessons_numbers_and_answers():
         15.0,
         7.5,
     )
-    v = hand.answers("2.2", n2)
+    v = _answers("2.2", n2)
     assert (round(v["V_mid"], 6), round(v["theta_mid"], 6), round(v["omega_mid"], 6)) == (
         0.901388,
         0.982794,
         0,
     )
-    k = hand.answers("3.3", variants.numbers("ex3", ""))
+    k = _answers("3.3", variants.numbers("ex3", ""))
     assert round(k["k_hw"], 6) == 1.802776 and round(k["T_new"], 2) == 27.04
     assert round(k["V_peak_new"], 6) == 0.5  # the speed limit binds
 
@@ -70,21 +76,21 @@ def test_no_id_gives_the_lessons_numbers_and_answers():
 def test_the_by_hand_numbers_keep_the_arithmetic_friendly():
     for sid in IDS:
         n = variants.numbers("ex1", sid)
-        exact = hand.ex1_exact(n)
+        exact = ex1.exact(n)
         assert all(c.denominator in (1, 2, 4, 8) and abs(c) <= 6 for c in exact), (sid, exact)
         assert all(Fraction(v) == int(v) for v in n.values())  # integer conditions and T
         assert n["T"] != 1 and exact[3] != 0
         n2 = variants.numbers("ex2", sid)
         for theta in (n2["start"][2], n2["goal"][2]):  # V cos(theta), V sin(theta) exact
             assert round(theta / (math.pi / 2), 12) in (-1, 0, 1, 2)
-        assert hand.ex2_min_speed(n2) >= 0.2  # well away from the flatness singularity
+        assert ex2.min_speed(n2) >= 0.2  # well away from the flatness singularity
 
 
 def test_both_limits_bind_for_some_students():
     binding = set()
     for sid in IDS:
         n = variants.numbers("ex3", sid)
-        p = hand.ex3_peaks(n)
+        p = ex3.peaks(n)
         kv, kw = p["V"] / n["V_max"], p["omega"] / n["omega_max"]
         assert min(kv, kw) > 1.04 and abs(kv / kw - 1) > 0.04  # both broken, one clearly worse
         binding.add("turn rate" if kw > kv else "speed")
@@ -93,19 +99,44 @@ def test_both_limits_bind_for_some_students():
 
 @pytest.mark.parametrize("ex", KEYS)
 def test_the_self_checks_own_answers_agree_with_the_reference(ex):
-    """hand.py (numpy, in the student's kernel) against the reference (trajgen, in the grader),
-    for the right answers and for the answer of every named mistake."""
+    """The exercise's numpy computation (which the self-check runs in the student's kernel)
+    against the reference (trajgen, in the grader), for many students' numbers."""
     q = _value_question(ex)
     for sid in ["", *IDS[:25]]:
         n = variants.numbers(ex, sid)
-        mine = hand.answers(q.qid, n)
+        mine, theirs = q.right(n), q.reference(n)
         for item in q.items:
-            assert close(mine[item.name], item.expected_value(n), item.tol), (sid, item.name)
-        theirs = value_wrongs(q, n)
-        for key, versions in hand.mistaken(q.qid, n).items():
-            for v, w in zip(versions, theirs[key]):
-                for item in q.items:
-                    assert close(v[item.name], w[item.name], item.tol), (sid, key, item.name)
+            assert close(mine[item.name], theirs[item.name], item.tol), (sid, item.name)
+
+
+def _as_function_case(ex, n):
+    """The by-hand numbers as the arguments of the function question computing the same, and
+    which of its outputs are which answers."""
+    if ex == "ex1":
+        args = (n["x0"], n["xdot0"], n["xf"], n["xdotf"], n["T"])
+        return "1.2", args, {"a_hand": lambda r: r}
+    args = (n["start"], n["goal"], n["T"], np.array([n["t_mid"]]))
+    parts = {"theta_mid": 2, "V_mid": 3, "omega_mid": 4}
+    return "2.3", args, {name: (lambda r, i=i: r[i][0]) for name, i in parts.items()}
+
+
+@pytest.mark.parametrize("ex", ["ex1", "ex2"])
+def test_a_by_hand_mistake_gives_what_the_same_mistake_gives_in_the_function_question(ex):
+    """Each mistake is defined once: made in the numpy computation of the by-hand answers, it
+    gives what it gives in the function question computed from the reference."""
+    q = _value_question(ex)
+    compared = set()
+    for sid in ["", *IDS[:10]]:
+        n = variants.numbers(ex, sid)
+        qid, args, outputs = _as_function_case(ex, n)
+        fq = EXERCISES[ex].question(qid)
+        for m in [m for m in q.mistakes if m in fq.mistakes]:
+            for mine, theirs in zip(q.answers(n, m), fq.wrong(m, *args)):
+                for name, part in outputs.items():
+                    item = next(it for it in q.items if it.name == name)
+                    assert close(mine[name], part(theirs), item.tol), (sid, m.key, name)
+            compared.add(m.key)
+    assert len(compared) >= 4
 
 
 @pytest.mark.parametrize("ex", KEYS)
@@ -113,43 +144,53 @@ def test_every_students_numbers_tell_the_named_mistakes_apart(ex):
     q = _value_question(ex)
     for sid in IDS[:25]:
         n = variants.numbers(ex, sid)
-        right = {it.name: it.expected_value(n) for it in q.items}
+        right = q.right(n)
         tols = {it.name: it.tol for it in q.items}
-        for key, versions in value_wrongs(q, n).items():
+        for key, versions in q.mistaken(n).items():
             differs = [any(not close(v[k], right[k], tols[k]) for k in right) for v in versions]
-            assert all(differs) or key in hand.MAY_COINCIDE, (sid, key)
+            assert all(differs) or CATALOGUE[key].may_coincide, (sid, key)
+
+
+def test_an_exercise_without_by_hand_questions_declares_no_numbers_and_is_graded_with_none():
+    only_functions = Exercise(
+        "exF", "functions only", "exF_f.ipynb", EXERCISES["ex3"].questions[:2]
+    )
+    ctx = students.context(only_functions, [(2, 'STUDENT_ID = "alice"')])
+    assert (ctx.student_id, ctx.numbers) == ("alice", {})
+    with pytest.raises(ValueError, match="`exercise` must be one of"):
+        variants.numbers("exF", "alice")
 
 
 # --- Which identifier a notebook carries -----------------------------------------------------
 
 
 def test_the_id_is_read_from_the_source_first_assignment_wins():
-    r = variants.read_student_id([(2, 'STUDENT_ID = "alice"'), (5, "x = 1")])
+    r = students.read_student_id([(2, 'STUDENT_ID = "alice"'), (5, "x = 1")])
     assert (r.student_id, r.cell, r.others, r.problems) == ("alice", 2, [], [])
-    r = variants.read_student_id(
+    r = students.read_student_id(
         [(2, '%matplotlib inline\nSTUDENT_ID = "alice"'), (7, 'STUDENT_ID = "bob"')]
     )
     assert r.student_id == "alice" and r.others == [(7, "bob")]
     assert r.problems == [
         "STUDENT_ID is set again in cell 7 (to 'bob'); grading uses 'alice' from cell 2"
     ]
-    r = variants.read_student_id([(2, "STUDENT_ID = input()")])
+    r = students.read_student_id([(2, "STUDENT_ID = input()")])
     assert r.student_id == "" and "is not a plain string" in r.problems[0]
-    assert variants.read_student_id([(2, "x = 1")]).student_id == ""
-    same = variants.read_student_id([(2, 'STUDENT_ID = "alice"'), (4, 'STUDENT_ID = "ALICE"')])
+    assert students.read_student_id([(2, "x = 1")]).student_id == ""
+    same = students.read_student_id([(2, 'STUDENT_ID = "alice"'), (4, 'STUDENT_ID = "ALICE"')])
     assert same.problems == [] and same.others == []
 
 
 def test_the_grading_context_checks_against_the_default_the_notebook_and_the_roster():
     cells = [(2, 'STUDENT_ID = "alice"'), (9, 'STUDENT_ID = "bob"')]
-    ctx = variants.context("ex1", cells, roster=["alice", "bob", "carol", "Carol "])
+    ctx = students.context(EXERCISES["ex1"], cells, roster=["alice", "bob", "carol", "Carol "])
     assert ctx.numbers == variants.numbers("ex1", "alice")
     assert [o for _, o in ctx.others] == ["", "bob", "carol"]
-    assert variants.context("ex1", [(2, 'STUDENT_ID = ""')], ["alice"]).flags == [
+    assert students.context(EXERCISES["ex1"], [(2, 'STUDENT_ID = ""')], ["alice"]).flags == [
         "the notebook has no STUDENT_ID, although this assignment has a roster: graded with "
         "the lesson's default numbers"
     ]
-    assert variants.context("ex1", [(2, 'STUDENT_ID = "zed"')], ["alice"]).flags == [
+    assert students.context(EXERCISES["ex1"], [(2, 'STUDENT_ID = "zed"')], ["alice"]).flags == [
         "STUDENT_ID 'zed' is not on the roster"
     ]
 
@@ -190,7 +231,7 @@ def test_the_printed_numbers_are_the_ones_the_question_needs():
 
 
 def test_the_self_check_uses_the_notebooks_student_id(capsys):
-    alice = hand.answers("1.1", variants.numbers("ex1", "alice"))["a_hand"]
+    alice = _answers("1.1", variants.numbers("ex1", "alice"))["a_hand"]
     lesson = [1.0, -1.0, 2.5, -0.5]
     ns = {"check": check, "alice": list(alice), "lesson": lesson, "STUDENT_ID": "alice"}
     exec("check('1.1', alice)", ns)
@@ -206,7 +247,7 @@ def test_the_self_check_uses_the_notebooks_student_id(capsys):
 
 def test_public_cases_json_holds_no_by_hand_answers():
     data = json.loads((ROOT / "autograder" / "data" / "public_cases.json").read_text())
-    for qid in hand.VALUE_QUESTIONS.values():
+    for qid in [q.qid for ex in EXERCISES.values() for q in ex.value_questions]:
         for item in data["questions"][qid]["items"]:
             assert "expected" not in item
     text = json.dumps(data["questions"]["3.3"]) + json.dumps(data["questions"]["1.1"])

@@ -8,7 +8,8 @@ the cell ``raises-exception``, and clears all outputs. The same solutions always
 bytes. It also writes ``autograder/data/public_cases.json``: the public cases, their expected
 values and the results the named mistakes lead to on them, from the reference, for the
 self-check (which cannot import the reference). The by-hand answers are not stored: they depend
-on the student's numbers, and the self-check computes them (:mod:`autograder.hand`).
+on the student's numbers, and the self-check computes them with the exercise's own numpy
+computation.
 
 Nothing is ever written into ``solutions/``.
 """
@@ -25,7 +26,7 @@ from pathlib import Path
 import nbformat
 
 from ..check.kernel_side import encode
-from ..check.misconceptions import close, function_wrongs
+from ..check.misconceptions import close
 from ..exercises import EXERCISES
 from .spec import FunctionQuestion, rounded
 
@@ -200,7 +201,7 @@ def _case_mistakes(q: FunctionQuestion, case, expected) -> dict:
     """The results of the named mistakes on a public case, where they differ from the right."""
     out = {}
     tols = [o.tol for o in q.outputs]
-    for key, versions in function_wrongs(q, case).items():
+    for key, versions in q.wrongs(case).items():
         kept = [
             [encode(rounded(c)) for c in v]
             for v in versions

@@ -8,12 +8,16 @@ Two kinds of question:
 - :class:`ValueQuestion`: the student enters numbers (worked by hand or computed). Each item is
   compared with the reference within its tolerance.
 
-Expected values are computed by the reference implementation in the grader process; the
-per-exercise modules in :mod:`autograder.exercises` say how.
+The expected values of a function question come from the reference implementation, in the
+grader process only; those of a value question, and the answers the named mistakes lead to, from
+the exercise's own numpy computation, which the student's kernel runs too (see
+``autograder/README.md``). The exercise modules (:mod:`autograder.exercises`) are imported in the
+kernel as well, so they reach the reference only through :func:`reference`.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,6 +25,8 @@ from typing import Any
 import numpy as np
 
 from ..check.compare import Tol, fmt
+from ..check.misconceptions import Mistake
+from ..check.variants import Numbers
 
 #: Share of a function question's points for each group of checks (renormalised over the groups
 #: a question has).
@@ -81,21 +87,25 @@ class Property:
     check: Callable[[Case, Any], tuple[bool, str]]
 
 
-@dataclass(frozen=True)
-class Mistake:
-    """A typical mistake (named in :mod:`autograder.check.misconceptions`) and the result it
-    leads to.
+def reference(name: str) -> Callable:
+    """The reference implementation's function ``name`` (``"cubic_coeffs"``,
+    ``"polynomial.derivative_row"``), imported when it is first called.
 
-    For a function question ``wrong`` takes the case's arguments, like the reference, and returns
-    what the reference returns with the mistake made; for a value question it takes the
-    exercise's numbers and returns ``{item name: value}``. Several entries with one key are
-    versions of one mistake. ``holds(case, got)`` instead tests the student's result, for a
-    mistake that leads to no single result (a singular system solved anyway).
+    Exercise modules are imported in the student's kernel too, where the reference cannot be
+    imported; what they take from it through here runs only in the grader.
     """
+    module, _, attr = f"trajgen.{name}".rpartition(".")
 
-    key: str
-    wrong: Callable | None = None
-    holds: Callable | None = None
+    def call(*args, **kwargs):
+        return getattr(importlib.import_module(module), attr)(*args, **kwargs)
+
+    call.__name__ = call.__qualname__ = attr
+    return call
+
+
+def _values(value, n_outputs: int) -> list:
+    values = [value] if n_outputs == 1 else list(value)
+    return [np.asarray(v, dtype=float) if np.ndim(v) else float(v) for v in values]
 
 
 @dataclass(frozen=True)
@@ -113,7 +123,14 @@ class FunctionQuestion:
     #: Names of earlier answers this function may call, with reference source text (numpy only)
     #: swapped in while it is graded, so that a mistake there is not charged twice.
     isolate: dict = field(default_factory=dict)
+    #: The named mistakes whose results ``wrong`` computes, in the order reports name them.
     mistakes: tuple[Mistake, ...] = ()
+    #: ``wrong(mistake, *args)`` -> the results (one or more versions) the mistake leads to on a
+    #: case, or ``[]`` when it leads to no single result.
+    wrong: Callable[..., list] | None = None
+    #: Mistake -> ``holds(case, got)``, for a mistake recognised in the student's result rather
+    #: than computed (a singular system solved anyway).
+    holds: dict = field(default_factory=dict)
     #: ``picture(case, got, expected)`` -> a feedback picture
     #: (:mod:`autograder.reporting.feedback_plot`).
     picture: Callable | None = None
@@ -121,9 +138,21 @@ class FunctionQuestion:
 
     def expected(self, case: Case) -> list:
         """Reference result, one entry per output."""
-        value = self.reference(*case.call_args())
-        values = [value] if len(self.outputs) == 1 else list(value)
-        return [np.asarray(v, dtype=float) if np.ndim(v) else float(v) for v in values]
+        return _values(self.reference(*case.call_args()), len(self.outputs))
+
+    def wrongs(self, case: Case) -> dict[str, list]:
+        """Mistake key -> the results its versions lead to on ``case`` (as :meth:`expected`
+        gives the reference's). A mistake whose own computation fails is left out."""
+        out: dict = {}
+        for m in self.mistakes if self.wrong is not None else ():
+            try:
+                with np.errstate(all="ignore"):
+                    versions = self.wrong(m, *case.call_args())
+            except Exception:  # the mistake makes the computation itself fail: nothing to match
+                continue
+            if versions:
+                out[m.key] = [_values(v, len(self.outputs)) for v in versions]
+        return out
 
     @property
     def names(self) -> list[str]:
@@ -135,28 +164,33 @@ class Item:
     """One entered value of a :class:`ValueQuestion`.
 
     ``elementwise`` gives partial credit per entry (``labels`` names them); otherwise the value is
-    one case. ``expected(numbers)`` gets the exercise's numbers (:mod:`autograder.check.variants`).
+    one case.
     """
 
     name: str
     description: str
-    expected: Callable[[dict], Any]
     tol: Tol
     elementwise: bool = False
     labels: tuple[str, ...] = ()
 
-    def expected_value(self, numbers: dict):
-        v = self.expected(numbers)
-        return np.asarray(v, dtype=float) if np.ndim(v) else float(v)
-
 
 @dataclass(frozen=True)
 class ValueQuestion:
+    """Numbers the student enters, for the exercise's numbers (:class:`Numbers`).
+
+    ``answers(numbers, mistake=None)`` is the exercise's numpy computation: a list of
+    ``{item name: value}``, the right answers when ``mistake`` is None, else the versions the
+    mistake leads to. The grader and the self-check both use it; ``reference(numbers)`` gives
+    the right answers from the reference implementation, for the tests that check the two agree.
+    """
+
     qid: str
     title: str
     points: float
     items: tuple[Item, ...]
+    answers: Callable[..., list[dict]]
     mistakes: tuple[Mistake, ...] = ()
+    reference: Callable[[dict], dict] | None = None
     #: ``picture(numbers, values)`` -> a feedback picture that does not reveal the answers.
     picture: Callable | None = None
     kind: str = "value"
@@ -165,20 +199,52 @@ class ValueQuestion:
     def names(self) -> list[str]:
         return [it.name for it in self.items]
 
+    def right(self, numbers: dict) -> dict:
+        """The right answers for ``numbers``: ``{item name: float or ndarray}``."""
+        (value,) = self.answers(numbers)
+        return {it.name: _values(value[it.name], 1)[0] for it in self.items}
+
+    def mistaken(self, numbers: dict) -> dict[str, list[dict]]:
+        """Mistake key -> the versions ``{item name: value}`` it leads to for ``numbers``."""
+        return {m.key: self.answers(numbers, m) for m in self.mistakes}
+
 
 Question = FunctionQuestion | ValueQuestion
 
 
 @dataclass(frozen=True)
 class Exercise:
+    """One exercise: its key (the notebook's ``trajgen.exercise``), its solution notebook's file
+    name, its questions, and the per-student numbers of its value questions (None when it has
+    none)."""
+
     key: str
     title: str
     filename: str
     questions: tuple[Question, ...]
+    numbers: Numbers | None = None
 
     @property
     def max_score(self) -> float:
         return float(sum(q.points for q in self.questions))
+
+    @property
+    def number(self) -> str:
+        """The exercise's number, as its question ids begin ("1" for 1.1, 1.2, ...)."""
+        return self.questions[0].qid.split(".")[0]
+
+    @property
+    def value_questions(self) -> list[ValueQuestion]:
+        return [q for q in self.questions if isinstance(q, ValueQuestion)]
+
+    def mistakes(self) -> list[Mistake]:
+        """Every named mistake its questions recognise, each once, in order."""
+        out: list[Mistake] = []
+        for q in self.questions:
+            for m in (*q.mistakes, *getattr(q, "holds", {})):
+                if m not in out:
+                    out.append(m)
+        return out
 
     def question(self, qid: str) -> Question:
         for q in self.questions:

@@ -7,14 +7,14 @@ notebook still runs from top to bottom. Answers entered as numbers are only said
 or not (the expected numbers are not printed).
 
 The by-hand numbers are the student's own: ``your_numbers("ex1", STUDENT_ID)`` prints them, and
-``check`` reads ``STUDENT_ID`` from the notebook that calls it (:mod:`autograder.check.variants`).
+``check`` reads ``STUDENT_ID`` from the notebook that calls it (:mod:`.variants`).
 
-This module must not import the reference implementation: the public cases' expected values
-(and the results of the named mistakes on them) come from ``autograder/data/public_cases.json``,
-which ``python -m autograder generate`` writes from the reference; the answers of the by-hand
-questions are computed for the student's numbers by :mod:`autograder.hand`, a small numpy
-implementation of its own. Calls and comparisons use the same code as the grader
-(:mod:`autograder.check.kernel_side`, :mod:`autograder.check.compare`).
+This package runs in the student's kernel, where the reference implementation cannot be
+imported: the public cases' expected values (and the results of the named mistakes on them) come
+from ``autograder/data/public_cases.json``, which ``python -m autograder generate`` writes from
+the reference; the answers of the by-hand questions, right and mistaken, come from the
+exercise's own numpy computation (its module in :mod:`autograder.exercises`). Calls and
+comparisons use the same code as the grader (:mod:`.kernel_side`, :mod:`.compare`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
-from .. import hand
 from . import kernel_side, misconceptions, variants
 from .compare import (
     Outcome,
@@ -73,10 +72,16 @@ def your_numbers(exercise: str, student_id="") -> dict:
         if variants.normalize(student_id)
         else "no STUDENT_ID: the lesson's own numbers"
     )
-    print(f"Your numbers for exercise {exercise[2:]} ({who}):")
+    print(f"Your numbers for exercise {_exercise(exercise).number} ({who}):")
     for line in variants.describe(exercise, n):
         print("  " + line)
     return n
+
+
+def _exercise(key: str):
+    from ..exercises import EXERCISES  # imported here: the exercise modules import this package
+
+    return EXERCISES[key]
 
 
 def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
@@ -106,8 +111,9 @@ def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
 
 
 def _value_outcomes(spec, qid, answers, student_id):
+    q = _exercise(spec["exercise"]).question(qid)
     n = variants.numbers(spec["exercise"], student_id)
-    right = hand.answers(qid, n)
+    right = q.right(n)
     outcomes, got, tols = [], {}, {}
     for item, answer in zip(spec["items"], answers):
         name = item["name"]
@@ -122,7 +128,7 @@ def _value_outcomes(spec, qid, answers, student_id):
             name=name,
             reveal=False,
         )
-    by_item = misconceptions.diagnose_items(got, right, hand.mistaken(qid, n), tols)
+    by_item = misconceptions.diagnose_items(got, right, q.mistaken(n), tols)
     for label, o in outcomes:
         key = by_item.get(label.split("[")[0].split(" ")[0])
         if key and not o.passed:
@@ -131,7 +137,7 @@ def _value_outcomes(spec, qid, answers, student_id):
     flag = ""
     wrong = [k for k, v in got.items() if not misconceptions.close(v, right[k], tols[k])]
     if wrong and variants.normalize(student_id):
-        lesson = hand.answers(qid, variants.numbers(spec["exercise"], ""))
+        lesson = q.right(variants.numbers(spec["exercise"], ""))
         if all(misconceptions.close(got[k], lesson[k], tols[k]) for k in wrong):
             flag = (
                 f"{', '.join(wrong)} fit the lesson's default numbers, not those of your "

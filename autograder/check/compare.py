@@ -308,9 +308,9 @@ def outcome_lines(label: str, o: Outcome, indent: str = "  ", *, reveal: bool = 
             problem = "not within the tolerance of the expected answer"
         lines.append(f"{pad}problem    {problem}")
     if o.mistakes:
-        from .misconceptions import CATALOGUE  # imported here: it imports this module
+        from .misconceptions import named  # imported here: it imports this module
 
-        lines.append(f"{pad}looks like {'; '.join(CATALOGUE[k].short for k in o.mistakes)}")
+        lines.append(f"{pad}looks like {'; '.join(named(k).short for k in o.mistakes)}")
     if o.traceback:
         lines.append(f"{pad}traceback:")
         lines += [pad + "  " + ln for ln in o.traceback.rstrip().splitlines()]

@@ -1,14 +1,40 @@
-"""Helpers shared by the exercise modules: random inputs that read well, polynomial checks,
-mistakes of linear systems and feedback pictures of polynomials."""
+"""What the exercise modules share: random inputs that read well, the cubic in numpy, the
+mistake of listing coefficients the wrong way round, polynomial checks, mistakes of linear
+systems and feedback pictures of polynomials. Not an exercise (its name starts with ``_``)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-import trajgen as tg
-
+from ..authoring.spec import reference
 from ..check.compare import as_array, fmt
+from ..check.misconceptions import Mistake
 from ..reporting.feedback_plot import Panel, Picture, Points, Series
+
+poly_eval = reference("poly_eval")
+
+DECREASING_POWERS = Mistake(
+    "decreasing-powers",
+    "decreasing powers",
+    "Your coefficients are in decreasing powers (np.polyval's order), but this course "
+    "lists them in increasing powers.",
+    "Look at which end of your list holds the constant term.",
+)
+
+
+def listed(coeffs, mistake=None) -> np.ndarray:
+    """Coefficients as a student lists them: in increasing powers, or reversed by
+    :data:`DECREASING_POWERS`."""
+    a = np.asarray(coeffs, dtype=float)
+    return a[::-1].copy() if mistake is DECREASING_POWERS else a
+
+
+def cubic(p0, v0, pf, vf, T) -> np.ndarray:
+    """[a0, a1, a2, a3] of the cubic through (p0, v0) at t = 0 and (pf, vf) at t = T."""
+    d = pf - p0
+    return np.array(
+        [p0, v0, (3 * d - T * (2 * v0 + vf)) / T**2, (T * (v0 + vf) - 2 * d) / T**3], dtype=float
+    )
 
 
 def draw(rng: np.random.Generator, lo: float, hi: float, digits: int = 2) -> float:
@@ -36,7 +62,7 @@ def boundary_property(n_start: int):
         for end, t in enumerate((0.0, T)):
             for k in range(n_start):
                 w = want[end * n_start + k]
-                v = float(tg.poly_eval(arr, t, k))
+                v = float(poly_eval(arr, t, k))
                 if abs(v - w) > 1e-6 * (1 + abs(w)):
                     return False, (
                         f"the {names[k]} at t = {fmt(t)} is {fmt(v)}, but the condition is {fmt(w)}"
@@ -83,10 +109,10 @@ def polynomial_picture(title, got, expected, T, conditions, *, t_label="t [s]"):
     t = np.linspace(0.0, float(T), 201)
     panels = []
     for k, name in ((0, "position x"), (1, "velocity xdot")):
-        series = [Series(t, tg.poly_eval(arr, t, k), "yours")]
+        series = [Series(t, poly_eval(arr, t, k), "yours")]
         ylim = None
         if expected is not None:
-            ref = tg.poly_eval(np.asarray(expected, dtype=float), t, k)
+            ref = poly_eval(np.asarray(expected, dtype=float), t, k)
             series.append(Series(t, ref, "reference", "reference"))
             ylim = _clip_limits(ref, series[0].y)
         pts = Points(

@@ -6,40 +6,249 @@ import math
 
 import numpy as np
 
-import trajgen as tg
-
-from ..check.compare import Tol, as_array, fmt
-from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
 from ..authoring.spec import (
     Case,
     Exercise,
     FunctionQuestion,
     Item,
-    Mistake,
     Output,
     Property,
     ValueQuestion,
+    reference,
 )
-from ..check.variants import DEFAULTS
-from ._common import draw
+from ..check.compare import Tol, as_array, fmt
+from ..check.misconceptions import Mistake
+from ..check.variants import Numbers
+from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
+from ._common import DECREASING_POWERS, cubic, draw, listed, poly_eval
+
+flat_to_state_input = reference("flat_to_state_input")
+plan_unicycle = reference("plan_unicycle")
 
 #: The homework spec: (0, 0) -> (5, 5), V = 0.5 and theta = -pi/2 at both ends, T = 15 s. With
-#: a student identifier question 2.2 uses that student's spec (:mod:`autograder.check.variants`).
+#: a student identifier question 2.2 uses that student's spec (:data:`NUMBERS`).
 HW_START = (0.0, 0.0, -math.pi / 2, 0.5)
 HW_GOAL = (5.0, 5.0, -math.pi / 2, 0.5)
 HW_T = 15.0
-T_MID = 7.5
+
+# --- Named mistakes -----------------------------------------------------------------------------
+
+COS_SIN_SWAPPED = Mistake(
+    "cos-sin-swapped",
+    "cos and sin swapped",
+    "Your boundary velocities have cos and sin swapped, so the robot starts and ends at "
+    "the wrong headings.",
+    "Picture the heading theta = 0: which of xdot and ydot carries the speed there?",
+)
+DEGREES_IN_TRIG = Mistake(
+    "degrees-in-trig",
+    "headings in degrees",
+    "Your headings reached cos and sin in degrees, but numpy's trigonometric functions "
+    "take radians.",
+    "Print the angle you pass to np.cos at one end and compare it with the pose you were "
+    "given.",
+)
+DEGREES_ANSWER = Mistake(
+    "degrees-answer",
+    "heading in degrees",
+    "Your heading is given in degrees, but the answer is asked in radians.",
+    "Leave the angle in the unit np.arctan2 returns.",
+)
+ATAN = Mistake(
+    "atan",
+    "arctan instead of atan2",
+    "Your heading comes from arctan(yd / xd), which cannot tell moving right from moving "
+    "left, so it is off by pi whenever xd < 0.",
+    "Use the form of the arctangent that takes yd and xd as two separate arguments.",
+    may_coincide=True,  # where xd > 0 arctan gives the right heading
+)
+OMEGA_SIGN = Mistake(
+    "omega-sign",
+    "omega with the opposite sign",
+    "Your turn rate has the opposite sign: here omega is positive counter-clockwise.",
+    "Check the order of the two products in the cross product of velocity and "
+    "acceleration.",
+)
+OMEGA_OVER_V = Mistake(
+    "omega-over-V",
+    "omega divided by V, not V^2",
+    "Your turn rate divides the cross product of velocity and acceleration by the wrong "
+    "power of V.",
+    "Differentiate theta = atan2(yd, xd) with the chain rule and look at the denominator.",
+)
+FLAT_MISTAKES = (ATAN, OMEGA_SIGN, OMEGA_OVER_V)
 
 
-def homework(numbers=None, heading=None):
-    """The homework trajectory for ``numbers`` (default: the lesson's); ``heading`` maps each
-    end's heading to the one a mistake puts in its place."""
-    n = numbers or DEFAULTS["ex2"]
-    start, goal = list(n["start"]), list(n["goal"])
-    if heading is not None:
-        start[2], goal[2] = heading(start[2]), heading(goal[2])
-    return tg.plan_unicycle(start, goal, n["T"])
+def headings(theta: float, mistake=None, *, typed: bool = False) -> list[float]:
+    """The heading that reaches cos and sin, or the versions ``mistake`` puts in its place.
 
+    ``typed``: the heading was typed from the printed numbers ("-pi/2"), so it can be typed in
+    degrees; a heading already in radians can also be "converted" once more.
+    """
+    if mistake is COS_SIN_SWAPPED:
+        return [math.pi / 2 - theta]  # cos(pi/2 - theta) = sin(theta)
+    if mistake is DEGREES_IN_TRIG:
+        return [math.degrees(theta)] + ([] if typed else [math.radians(theta)])
+    return [theta]
+
+
+def flat_with(mistake, theta, V, omega, xd, yd):
+    """``(theta, V, omega)`` of the flat map with ``mistake`` made, from the right values and
+    the velocity ``(xd, yd)``."""
+    if mistake is ATAN:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            theta = np.arctan(np.asarray(yd, dtype=float) / np.asarray(xd, dtype=float))
+    elif mistake is OMEGA_SIGN:
+        omega = -omega
+    elif mistake is OMEGA_OVER_V:
+        omega = omega * V
+    return theta, V, omega
+
+
+def flat_map(xd, yd, xdd, ydd):
+    """(theta, V, omega) of the unicycle from flat-output derivatives, in numpy."""
+    V2 = xd * xd + yd * yd
+    return np.arctan2(yd, xd), np.sqrt(V2), (xd * ydd - yd * xdd) / V2
+
+
+def _derivatives(a, t):
+    P = np.polynomial.polynomial
+    return P.polyval(t, P.polyder(a)), P.polyval(t, P.polyder(a, 2))
+
+
+def _coefficients(n: dict, theta0: float, thetaf: float):
+    """x(t) and y(t) of the homework for boundary headings ``theta0``, ``thetaf``, in numpy."""
+    (x0, y0, _, V0), (xf, yf, _, Vf) = n["start"], n["goal"]
+    T = n["T"]
+    ax = cubic(x0, V0 * math.cos(theta0), xf, Vf * math.cos(thetaf), T)
+    ay = cubic(y0, V0 * math.sin(theta0), yf, Vf * math.sin(thetaf), T)
+    return ax, ay
+
+
+def _flat_derivatives(ax, ay, t):
+    """xd, yd, xdd, ydd of the flat trajectory (ax, ay) at t."""
+    (xd, xdd), (yd, ydd) = _derivatives(ax, t), _derivatives(ay, t)
+    return xd, yd, xdd, ydd
+
+
+def _homework(n: dict, mistake=None) -> list[dict]:
+    """The answers of 2.2 for numbers ``n``, or the versions ``mistake`` leads to (numpy)."""
+    out = []
+    th0, thf = n["start"][2], n["goal"][2]
+    for h0, hf in zip(headings(th0, mistake, typed=True), headings(thf, mistake, typed=True)):
+        ax, ay = _coefficients(n, h0, hf)
+        xd, yd, xdd, ydd = _flat_derivatives(ax, ay, n["t_mid"])
+        with np.errstate(divide="ignore", invalid="ignore"):  # a mistake may stop the robot
+            theta, V, omega = flat_with(mistake, *flat_map(xd, yd, xdd, ydd), xd, yd)
+        theta, V, omega = float(theta), float(V), float(omega)
+        if mistake is DEGREES_ANSWER:
+            theta = math.degrees(theta)
+        out.append(
+            {
+                "ax_hw": listed(ax, mistake),
+                "ay_hw": listed(ay, mistake),
+                "V_mid": V,
+                "theta_mid": theta,
+                "omega_mid": omega,
+            }
+        )
+    return out
+
+
+def min_speed(n: dict) -> float:
+    """The lowest speed of the homework trajectory for numbers ``n`` (sampled)."""
+    ax, ay = _coefficients(n, n["start"][2], n["goal"][2])
+    xd, yd, _, _ = _flat_derivatives(ax, ay, np.linspace(0.0, n["T"], 201))
+    return float(np.hypot(xd, yd).min())
+
+
+def _flat_wrong(mistake, xd, yd, xdd, ydd):
+    return [flat_with(mistake, *flat_to_state_input(xd, yd, xdd, ydd), xd, yd)]
+
+
+def _pipeline_wrong(mistake, start, goal, T, t):
+    out = []
+    for h0, hf in zip(headings(start[2], mistake), headings(goal[2], mistake)):
+        traj = plan_unicycle([*start[:2], h0, start[3]], [*goal[:2], hf, goal[3]], T)
+        s, v = traj.evaluate(t), traj.flat(t, 1)
+        out.append((s.x, s.y, *flat_with(mistake, s.theta, s.V, s.omega, v[:, 0], v[:, 1])))
+    return out
+
+
+# --- The by-hand numbers ------------------------------------------------------------------------
+
+HEADINGS = {"0": 0.0, "pi/2": math.pi / 2, "pi": math.pi, "-pi/2": -math.pi / 2}
+POINTING = {"0": "right", "pi/2": "up", "pi": "left", "-pi/2": "down"}
+
+
+def _build(picked) -> dict:
+    xf, yf, h0, hf, V0, Vf, T = picked
+    return {
+        "start": [0.0, 0.0, HEADINGS[h0], float(V0)],
+        "goal": [float(xf), float(yf), HEADINGS[hf], float(Vf)],
+        "headings": [h0, hf],
+        "T": float(T),
+        "t_mid": T / 2,
+    }
+
+
+def _friendly(n: dict) -> bool:
+    return math.dist(n["start"][:2], n["goal"][:2]) >= 4 and min_speed(n) >= 0.2
+
+
+def _num(v) -> str:
+    return f"{v:g}"
+
+
+def _describe(n: dict) -> list[str]:
+    (x0, y0, _, V0), (xf, yf, _, Vf) = n["start"], n["goal"]
+    h0, hf = n["headings"]
+    return [
+        f"question 2.2: start (x, y) = ({_num(x0)}, {_num(y0)}), heading {h0} "
+        f"(pointing {POINTING[h0]}), speed {_num(V0)} m/s;",
+        f"              goal (x, y) = ({_num(xf)}, {_num(yf)}), heading {hf} "
+        f"(pointing {POINTING[hf]}), speed {_num(Vf)} m/s;",
+        f"              T = {_num(n['T'])} s, evaluated at t_mid = T/2 = {_num(n['t_mid'])} s",
+    ]
+
+
+NUMBERS = Numbers(
+    default={
+        "start": [0.0, 0.0, -math.pi / 2, 0.5],
+        "goal": [5.0, 5.0, -math.pi / 2, 0.5],
+        "headings": ["-pi/2", "-pi/2"],
+        "T": 15.0,
+        "t_mid": 7.5,
+    },
+    choices=[
+        tuple(range(-6, 7)),  # goal x
+        tuple(range(-6, 7)),  # goal y
+        tuple(HEADINGS),  # start heading
+        tuple(HEADINGS),  # goal heading
+        (0.5, 1.0),  # start speed
+        (0.5, 1.0),  # goal speed
+        (10, 12, 15, 20),  # T
+    ],
+    build=_build,
+    describe=_describe,
+    acceptable=_friendly,
+)
+
+
+def homework(numbers=None):
+    """The homework trajectory for ``numbers`` (default: the lesson's), from the reference."""
+    n = numbers or NUMBERS.default
+    return plan_unicycle(n["start"], n["goal"], n["T"])
+
+
+def _homework_reference(n: dict) -> dict:
+    traj = homework(n)
+    s = traj.evaluate(n["t_mid"])
+    return {"ax_hw": traj.ax, "ay_hw": traj.ay, "V_mid": s.V, "theta_mid": s.theta,
+            "omega_mid": s.omega}
+
+
+# --- Cases, properties and pictures (grader only) ------------------------------------------------
 
 # Reference versions of answers the pipeline may call (numpy only: they run in the kernel while
 # question 2.3 is graded, in place of the student's own, see FunctionQuestion.isolate).
@@ -58,7 +267,6 @@ def cubic_coeffs(x0, xdot0, xf, xdotf, T):
 
 ANGLE = Tol(rtol=0.0, atol=1e-9, angle=True)
 TIGHT = Tol(rtol=1e-9, atol=1e-12)
-
 
 def _slip_property(case, got):
     """V (cos theta, sin theta) must be the velocity (xd, yd): no sideways motion, V >= 0."""
@@ -105,7 +313,7 @@ def _hidden_flat(rng):
 
 
 def _reference_pipeline(start, goal, T, t):
-    s = tg.plan_unicycle(start, goal, T).evaluate(t)
+    s = plan_unicycle(start, goal, T).evaluate(t)
     return s.x, s.y, s.theta, s.V, s.omega
 
 
@@ -130,7 +338,7 @@ def _hidden_pipeline(rng):
         if math.dist(start[:2], goal[:2]) < 2:
             continue
         # Stay well away from the flatness singularity (V = 0), where tolerances mean little.
-        v = tg.plan_unicycle(start, goal, T).flat(np.linspace(0, T, 2001), 1)
+        v = plan_unicycle(start, goal, T).flat(np.linspace(0, T, 2001), 1)
         if np.hypot(v[:, 0], v[:, 1]).min() < 0.1:
             continue
         cases.append(_pipeline_case(f"hidden {len(cases) + 1}", start, goal, T, n=9, n_fd=3))
@@ -208,118 +416,6 @@ def _speed_property(case, got):
     return True, "V is the speed of the path"
 
 
-# --- Named mistakes and pictures --------------------------------------------------------------
-
-
-def _flat_wrong(kind: str):
-    """``flat_to_state_input`` with one mistake made."""
-
-    def wrong(xd, yd, xdd, ydd):
-        theta, V, omega = tg.flat_to_state_input(xd, yd, xdd, ydd)
-        if kind == "atan":
-            with np.errstate(divide="ignore", invalid="ignore"):
-                theta = np.arctan(np.asarray(yd, dtype=float) / np.asarray(xd, dtype=float))
-        elif kind == "omega-sign":
-            omega = -omega
-        elif kind == "omega-over-V":
-            omega = omega * V
-        return theta, V, omega
-
-    return wrong
-
-
-FLAT_MISTAKES = tuple(Mistake(k, _flat_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V"))
-
-# Headings a boundary conversion may use in place of the given one.
-
-
-def swapped(th):
-    """The heading that swaps cos and sin: cos(pi/2 - th) = sin(th)."""
-    return math.pi / 2 - th
-
-
-in_degrees = math.degrees  # -pi/2 typed as -90, then passed to cos and sin
-radians_again = math.radians  # a heading already in radians "converted" once more
-
-
-def _pipeline_wrong(kind: str, heading=None):
-    def wrong(start, goal, T, t):
-        start, goal = list(start), list(goal)
-        if heading is not None:
-            start[2], goal[2] = heading(start[2]), heading(goal[2])
-        traj = tg.plan_unicycle(start, goal, T)
-        s = traj.evaluate(t)
-        theta, omega = s.theta, s.omega
-        if kind == "atan":
-            v = traj.flat(t, 1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                theta = np.arctan(v[:, 1] / v[:, 0])
-        elif kind == "omega-sign":
-            omega = -omega
-        elif kind == "omega-over-V":
-            omega = omega * s.V
-        return s.x, s.y, theta, s.V, omega
-
-    return wrong
-
-
-PIPELINE_MISTAKES = (
-    Mistake("cos-sin-swapped", _pipeline_wrong("", swapped)),
-    Mistake("degrees-in-trig", _pipeline_wrong("", in_degrees)),
-    Mistake("degrees-in-trig", _pipeline_wrong("", radians_again)),
-    *(Mistake(k, _pipeline_wrong(k)) for k in ("atan", "omega-sign", "omega-over-V")),
-)
-
-
-def _homework_values(n, heading=None):
-    traj = homework(n, heading)
-    s = traj.evaluate(n["t_mid"])
-    return {
-        "ax_hw": traj.ax,
-        "ay_hw": traj.ay,
-        "V_mid": s.V,
-        "theta_mid": s.theta,
-        "omega_mid": s.omega,
-    }
-
-
-def _homework_wrong(kind: str):
-    def wrong(n):
-        if kind == "cos-sin-swapped":
-            return _homework_values(n, swapped)
-        if kind == "degrees-in-trig":
-            return _homework_values(n, in_degrees)
-        out = _homework_values(n)
-        if kind == "decreasing-powers":
-            out["ax_hw"], out["ay_hw"] = out["ax_hw"][::-1], out["ay_hw"][::-1]
-        elif kind == "degrees-answer":
-            out["theta_mid"] = math.degrees(out["theta_mid"])
-        elif kind == "atan":
-            v = homework(n).flat(n["t_mid"], 1).ravel()
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out["theta_mid"] = float(np.arctan(np.float64(v[1]) / np.float64(v[0])))
-        elif kind == "omega-sign":
-            out["omega_mid"] = -out["omega_mid"]
-        elif kind == "omega-over-V":
-            out["omega_mid"] = out["omega_mid"] * out["V_mid"]
-        return out
-
-    return wrong
-
-
-HOMEWORK_MISTAKES = tuple(
-    Mistake(k, _homework_wrong(k))
-    for k in (
-        "cos-sin-swapped",
-        "degrees-in-trig",
-        "decreasing-powers",
-        "degrees-answer",
-        "atan",
-        "omega-sign",
-        "omega-over-V",
-    )
-)
-
 
 def _vector(value):
     arr, _ = as_array(value)
@@ -379,7 +475,7 @@ def _pipeline_picture(case, got, expected):
     if any(v is None or v.shape != (len(case.args[3]),) for v in (x, y, theta)):
         return None
     start, goal, T = case.args[0], case.args[1], case.args[2]
-    dense = tg.plan_unicycle(start, goal, T).evaluate(np.linspace(0.0, T, 201))
+    dense = plan_unicycle(start, goal, T).evaluate(np.linspace(0.0, T, 201))
     ex, ey, eth = (np.asarray(e, dtype=float)[:n] for e in expected[:3])
     panel = _path_panel("path and headings")
     panel.series = [
@@ -414,11 +510,11 @@ def _homework_picture(n, values):
         return None
     t = np.linspace(0.0, n["T"], 201)
     panel = _path_panel("your path, and the poses at t = 0 and t = T")
-    panel.series = [Series(tg.poly_eval(ax, t), tg.poly_eval(ay, t), "your x(t), y(t)")]
+    panel.series = [Series(poly_eval(ax, t), poly_eval(ay, t), "your x(t), y(t)")]
     panel.arrows = [_pose_arrows([n["start"], n["goal"]])]
     theta = values.get("theta_mid")
     if isinstance(theta, int | float) and math.isfinite(theta):
-        xm, ym = tg.poly_eval(ax, n["t_mid"]), tg.poly_eval(ay, n["t_mid"])
+        xm, ym = poly_eval(ax, n["t_mid"]), poly_eval(ay, n["t_mid"])
         panel.arrows.append(
             Arrows(
                 np.array([xm]),
@@ -437,6 +533,7 @@ EXERCISE = Exercise(
     key="ex2",
     title="Exercise 2: differential flatness of the unicycle",
     filename="ex2_flatness.ipynb",
+    numbers=NUMBERS,
     questions=(
         FunctionQuestion(
             qid="2.1",
@@ -445,7 +542,7 @@ EXERCISE = Exercise(
             name="flat_to_state_input",
             signature="flat_to_state_input(xd, yd, xdd, ydd)",
             outputs=(Output("theta", ANGLE), Output("V", TIGHT), Output("omega", TIGHT)),
-            reference=tg.flat_to_state_input,
+            reference=flat_to_state_input,
             public=(
                 Case("homework, t = 7.5", (0.5, 0.75, 0.0, 0.0)),
                 Case("homework, t = 0", (0.0, -0.5, 2 / 15, 1 / 3)),
@@ -464,6 +561,7 @@ EXERCISE = Exercise(
             hidden=_hidden_flat,
             properties=(Property("velocity along the heading", _slip_property),),
             mistakes=FLAT_MISTAKES,
+            wrong=_flat_wrong,
             picture=_flat_picture,
         ),
         ValueQuestion(
@@ -474,35 +572,40 @@ EXERCISE = Exercise(
                 Item(
                     "ax_hw",
                     "coefficients of x(t), increasing powers",
-                    lambda n: homework(n).ax,
                     Tol(rtol=1e-3, atol=1e-6),
                 ),
                 Item(
                     "ay_hw",
                     "coefficients of y(t), increasing powers",
-                    lambda n: homework(n).ay,
                     Tol(rtol=1e-3, atol=1e-6),
                 ),
                 Item(
                     "V_mid",
                     "speed at t_mid = T/2 [m/s]",
-                    lambda n: homework(n).evaluate(n["t_mid"]).V,
                     Tol(rtol=1e-4, atol=1e-6),
                 ),
                 Item(
                     "theta_mid",
                     "heading at t_mid [rad]",
-                    lambda n: homework(n).evaluate(n["t_mid"]).theta,
                     Tol(rtol=0.0, atol=1e-4, angle=True),
                 ),
                 Item(
                     "omega_mid",
                     "turn rate at t_mid [rad/s]",
-                    lambda n: homework(n).evaluate(n["t_mid"]).omega,
                     Tol(rtol=0.0, atol=1e-5),
                 ),
             ),
-            mistakes=HOMEWORK_MISTAKES,
+            answers=_homework,
+            mistakes=(
+                COS_SIN_SWAPPED,
+                DEGREES_IN_TRIG,
+                DECREASING_POWERS,
+                DEGREES_ANSWER,
+                ATAN,
+                OMEGA_SIGN,
+                OMEGA_OVER_V,
+            ),
+            reference=_homework_reference,
             picture=_homework_picture,
         ),
         FunctionQuestion(
@@ -533,7 +636,8 @@ EXERCISE = Exercise(
                 Property("V is the path's speed", _speed_property),
             ),
             isolate={"flat_to_state_input": REF_FLAT_SRC, "cubic_coeffs": REF_CUBIC_SRC},
-            mistakes=PIPELINE_MISTAKES,
+            mistakes=(COS_SIN_SWAPPED, DEGREES_IN_TRIG, *FLAT_MISTAKES),
+            wrong=_pipeline_wrong,
             picture=_pipeline_picture,
         ),
     ),

@@ -44,7 +44,6 @@ from .report import gradescope, not_graded
 PACKAGE = Path(__file__).resolve().parents[1]
 #: Beyond the notebook's own limit, a grading gets this long for starting and scoring [s].
 OVERHEAD = 120.0
-STATUSES = ("graded", "unreadable", "not_graded", "no_notebook", "grader_error")
 
 
 @dataclass
@@ -79,10 +78,16 @@ _VERSION: list[str] = []
 def grader_version() -> str:
     """Hash of the grader's code and data: results of another version are not reused."""
     if not _VERSION:
+        from ..exercises import module_files
+
         h = hashlib.sha256()
         for p in sorted(PACKAGE.rglob("*")):
             if p.is_file() and p.suffix in (".py", ".json") and "__pycache__" not in p.parts:
                 h.update(str(p.relative_to(PACKAGE)).encode())
+                h.update(p.read_bytes())
+        for p in module_files():  # exercises of extra folders
+            if not p.is_relative_to(PACKAGE):
+                h.update(p.name.encode())
                 h.update(p.read_bytes())
         _VERSION.append(h.hexdigest()[:16])
     return _VERSION[0]

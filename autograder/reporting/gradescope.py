@@ -103,13 +103,19 @@ def requirements() -> str:
 
 
 def _files() -> list[tuple[str, Path]]:
-    """(name in the zip, file) of the grader and of the reference core."""
+    """(name in the zip, file) of the grader (exercise modules of extra folders included) and of
+    the reference core."""
     import trajgen
+
+    from ..exercises import module_files
 
     out = []
     for p in sorted(PACKAGE.rglob("*")):
         if p.is_file() and "__pycache__" not in p.parts and p.suffix in (".py", ".json"):
             out.append((f"autograder/{p.relative_to(PACKAGE).as_posix()}", p))
+    for p in module_files():
+        if not p.is_relative_to(PACKAGE):
+            out.append((f"autograder/exercises/{p.name}", p))
     ref = Path(trajgen.__file__).resolve().parent
     for p in sorted(ref.glob("*.py")):  # the core; the figures (trajgen.widgets) are not needed
         out.append((f"trajgen/{p.name}", p))
@@ -175,7 +181,7 @@ def pick_notebook(submission: Path, exercise: str | None) -> tuple[Path | None, 
         return found[0], ""
     wanted = EXERCISES[exercise].filename if exercise else None
     best = next((p for p in found if p.name == wanted), None)
-    best = best or next((p for p in found if p.name.startswith("ex")), found[0])
+    best = best or next((p for p in found if p.name.startswith(tuple(EXERCISES))), found[0])
     names = ", ".join(p.relative_to(submission).as_posix() for p in found)
     return best, f"{len(found)} notebooks were submitted ({names}); graded {best.name}"
 

@@ -23,12 +23,11 @@ from pathlib import Path
 import numpy as np
 
 from ..authoring.spec import GROUP_WEIGHTS, Exercise, FunctionQuestion, ValueQuestion
-from ..check import misconceptions, variants
 from ..check.compare import Outcome, call_outcome, compare_item, compare_outputs, decode
 from ..exercises import EXERCISES
 from ..reporting import feedback_plot
 from ..sandbox import Limits
-from . import channel, runner, scan
+from . import channel, diagnose, runner, scan, students
 from .submission import code_cells, identify, parse
 
 #: What to do with a question whose answer uses the reference or the grader's internals.
@@ -235,7 +234,7 @@ def grade_file(
     limits = limits or Limits()
     result.seed = submission_seed(data) if seed is None else seed
     _scan(sub.nb, ex, result)
-    ctx = variants.context(ex.key, code_cells(sub.nb), roster)
+    ctx = students.context(ex, code_cells(sub.nb), roster)
     result.student_id, result.numbers, result.flags = ctx.student_id, ctx.numbers, ctx.flags
     _grade_notebook(sub.nb, ex, result, limits, ctx)
     _apply_findings(result, forbidden_imports)
@@ -401,7 +400,7 @@ def _score_function(q: FunctionQuestion, hidden, payload) -> QuestionResult:
     if not q.properties:
         weights["hidden"] = GROUP_WEIGHTS["hidden"] + GROUP_WEIGHTS["properties"]
     res.groups = [Group(k, weights[k], cs) for k, cs in groups]
-    misconceptions.annotate_function(q, cases, gots, outcomes, res, _NO_RESULT)
+    diagnose.annotate_function(q, cases, gots, outcomes, res, _NO_RESULT)
     if all(o.status == "not_implemented" for _, o in outcomes):
         res.summary = f"not done yet: `{q.name}` still raises NotImplementedError"
     return res
@@ -416,6 +415,7 @@ def _score_values(q: ValueQuestion, payload, ctx) -> QuestionResult:
     cases = []
     unanswered = []
     got = {}
+    expected = q.right(ctx.numbers)
     for item in q.items:
         entry = values.get(item.name, {"status": "missing"})
         n = len(item.labels) if item.elementwise else 1
@@ -443,14 +443,14 @@ def _score_values(q: ValueQuestion, payload, ctx) -> QuestionResult:
             continue
         cases += compare_item(
             got[item.name],
-            item.expected_value(ctx.numbers),
+            expected[item.name],
             item.tol,
             elementwise=item.elementwise,
             labels=item.labels,
             name=item.name,
         )
     res.groups = [Group("answers", 1.0, cases)]
-    misconceptions.annotate_values(q, ctx, got, cases, res)
+    diagnose.annotate_values(q, ctx, got, cases, res)
     if len(unanswered) == len(q.items):
         res.summary = f"not done yet: {', '.join(unanswered)} not answered"
     return res

@@ -25,8 +25,6 @@ from ..sandbox import Limits
 
 #: ``ename`` nbclient reports for a cell that ran out of time (set via ``error_on_timeout``).
 TIMEOUT_ENAME = "AutograderCellTimeout"
-#: Characters of a student cell's printed output kept for the report (the default).
-MAX_STDOUT = Limits.kept_output
 #: Characters kept of an error's message and of its traceback.
 MAX_EVALUE, MAX_TRACEBACK = 2_000, 20_000
 _ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")

@@ -364,17 +364,6 @@ def scan_cells(cells) -> list[Finding]:
     return found
 
 
-def scan_notebook(nb) -> list[Finding]:
-    """:func:`scan_cells` on a notebook's code cells (numbered among all cells, from 1)."""
-    return scan_cells(
-        [
-            (i, c.source, c.get("metadata", {}))
-            for i, c in enumerate(nb.cells, start=1)
-            if c.cell_type == "code"
-        ]
-    )
-
-
 def _defined_and_used(source: str) -> tuple[set[str], set[str]]:
     tree = _parse(source)
     if tree is None:

@@ -85,9 +85,6 @@ def parse(path: Path, data: bytes) -> Submission:
     return Submission(path, data, nb, "", notes)
 
 
-_NAME = re.compile(r"^(ex\d+)[_.-]")
-
-
 @dataclass
 class Identity:
     """Which exercise to grade, how that was decided, and whether the notebook is another one."""
@@ -139,17 +136,19 @@ def identify(sub: Submission, requested: str | None = None) -> Identity:
                 f"{', '.join(sorted(EXERCISES))}); pass --exercise to grade it as one of them"
             ),
         )
-    m = _NAME.match(sub.path.name)
-    if m and m.group(1) in EXERCISES:
-        return Identity(
-            m.group(1), f"from the file name {sub.path.name}; the notebook has no exercise metadata"
-        )
+    keys = list(EXERCISES)
+    for key in keys:
+        if re.match(rf"{re.escape(key)}[_.-]", sub.path.name):
+            return Identity(
+                key, f"from the file name {sub.path.name}; the notebook has no exercise metadata"
+            )
+    prefixes = [f"{k}_" for k in keys]
+    starts = ", ".join(prefixes[:-1]) + f" or {prefixes[-1]}" if len(keys) > 1 else prefixes[0]
     return Identity(
         None,
         (
             "cannot tell which exercise this is: the notebook has no trajgen.exercise metadata "
-            "and the "
-            "file name does not start with ex1_, ex2_ or ex3_; pass --exercise ex1|ex2|ex3"
+            f"and the file name does not start with {starts}; pass --exercise {'|'.join(keys)}"
         ),
     )
 

@@ -60,32 +60,31 @@ def lock_private(keep: list[str]) -> list[Path]:
     return changed
 
 
-# --- What the kernel may import: the self-check -------------------------------------------------
+# --- What the kernel may import: the self-check and the exercises ------------------------------
 
-#: Subpackages copied whole into the kernel's library: the code that runs in the student's kernel.
-KERNEL_PACKAGES = ("check",)
+#: Subpackages copied whole into the kernel's library: the self-check, which runs in the student's
+#: kernel, and the exercise modules it reads the by-hand numbers and the named mistakes from.
+KERNEL_PACKAGES = ("check", "exercises")
 
 
-def _imported_files(path: Path) -> list[Path]:
-    """Files of this package that the module at ``path`` imports (read, not run)."""
+def _imported_files(source: Path, where: Path) -> list[Path]:
+    """Files of this package that the module ``source`` imports (read, not run), the module
+    standing at ``where`` in the package."""
     out = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(ast.parse(source.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.level:
-            base = path.parent
+            base = where.parent
             for _ in range(node.level - 1):
                 base = base.parent
+            modules = [node.module or ""]
         elif isinstance(node, ast.ImportFrom | ast.Import):
             names = (
                 [node.module] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
             )
-            if not any((n or "").split(".")[0] == PACKAGE.name for n in names):
-                continue
+            modules = [n for n in names if (n or "").split(".")[0] == PACKAGE.name]
             base = PACKAGE.parent
         else:
             continue
-        modules = [node.module or ""] if isinstance(node, ast.ImportFrom) else []
-        if isinstance(node, ast.Import):
-            modules = [a.name for a in node.names]
         for module in modules:
             target = base.joinpath(*[p for p in module.split(".") if p])
             candidates = [target.with_suffix(".py"), target / "__init__.py"]
@@ -96,31 +95,39 @@ def _imported_files(path: Path) -> list[Path]:
     return out
 
 
-def public_modules() -> list[str]:
-    """Module files (relative to the package) that the student's kernel gets: the packages of
-    :data:`KERNEL_PACKAGES` whole, the modules of this package they import, and the
-    ``__init__.py`` of every package on the way."""
-    todo = [p for name in KERNEL_PACKAGES for p in sorted((PACKAGE / name).rglob("*.py"))]
-    seen: set[Path] = set()
+def kernel_sources() -> dict[str, Path]:
+    """What the student's kernel gets: file name in the package -> file. The packages of
+    :data:`KERNEL_PACKAGES` whole (with the exercise modules of extra folders), the modules of
+    this package they import, and the ``__init__.py`` of every package on the way."""
+    from ..exercises import module_files
+
+    todo = [(p, p) for name in KERNEL_PACKAGES for p in sorted((PACKAGE / name).rglob("*.py"))]
+    todo += [(p, PACKAGE / "exercises" / p.name) for p in module_files()]
+    out: dict[str, Path] = {}
     while todo:
-        path = todo.pop().resolve()
-        if path in seen:
+        source, where = todo.pop()
+        rel = where.resolve().relative_to(PACKAGE).as_posix()
+        if rel in out:
             continue
-        seen.add(path)
-        todo += _imported_files(path)
-        for parent in path.relative_to(PACKAGE).parents:
-            todo.append(PACKAGE / parent / "__init__.py")
-    return sorted(p.relative_to(PACKAGE).as_posix() for p in seen)
+        out[rel] = source
+        todo += [(f, f) for f in _imported_files(source, where.resolve())]
+        todo += [(PACKAGE / d / "__init__.py",) * 2 for d in Path(rel).parents]
+    return dict(sorted(out.items()))
+
+
+def public_modules() -> list[str]:
+    """The file names of :func:`kernel_sources`, relative to the package."""
+    return list(kernel_sources())
 
 
 def write_public_lib(dest: Path) -> None:
-    """Copy the self-check's modules and the package's data (nothing named secret, private or
+    """Copy :func:`kernel_sources` and the package's data (nothing named secret, private or
     hidden) to ``dest/autograder``, readable by all."""
     pkg = dest / "autograder"
-    for rel in public_modules():
+    for rel, source in kernel_sources().items():
         target = pkg / rel
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(PACKAGE / rel, target)
+        shutil.copyfile(source, target)
     data = PACKAGE / "data"
     if data.is_dir():
         for f in data.iterdir():

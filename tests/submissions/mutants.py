@@ -13,8 +13,8 @@ from pathlib import Path
 
 import nbformat
 
-from autograder import hand
 from autograder.check import variants
+from autograder.exercises import ex3
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = {"ex1": "ex1_cubic.ipynb", "ex2": "ex2_flatness.ipynb", "ex3": "ex3_timescaling.ipynb"}
@@ -98,7 +98,7 @@ def turn_rate_binds_id() -> str:
     for i in range(1000):
         sid = f"student-{i:03d}"
         n = variants.numbers("ex3", sid)
-        p = hand.ex3_peaks(n)
+        p = ex3.peaks(n)
         if p["omega"] / n["omega_max"] > p["V"] / n["V_max"]:
             return sid
     raise AssertionError("no identifier found")  # pragma: no cover
