@@ -8,7 +8,7 @@ import pytest
 
 import trajgen as tg
 from autograder.check import check, evaluate
-from autograder.exercises import CATALOGUE, ex2
+from autograder.exercises import CATALOGUE, EXERCISES, ex2
 
 
 def test_a_correct_function_passes_every_public_case(capsys):
@@ -127,8 +127,8 @@ def test_the_self_check_does_not_load_the_reference_implementation():
 
 
 @pytest.mark.parametrize(
-    "qid", ["1.1", "1.2", "1.3", "2.1", "2.2", "2.3", "3.1", "3.2", "3.3", "3.4"]
+    "q", [q for ex in EXERCISES.values() for q in ex.questions], ids=lambda q: q.qid
 )
-def test_every_question_has_public_cases_for_the_self_check(qid):
-    result = evaluate(qid, *([None] * {"2.2": 5, "3.3": 4}.get(qid, 1)))
+def test_every_question_has_public_cases_for_the_self_check(q):
+    result = evaluate(q.qid, *([None] * len(q.names)))
     assert result.status in ("not_done", "misuse")

@@ -210,7 +210,7 @@ def test_a_picture_of_entered_answers_does_not_show_the_reference():
 
 
 def test_solutions_get_no_pictures():
-    for key in ("ex1", "ex2", "ex3"):
+    for key in EXERCISES:
         _, result = cache.graded(f"solution:{key}")
         assert not [q.qid for q in result.questions if q.picture or q.figure]
         assert not list(cache.pictures(f"solution:{key}").glob("*.png"))

@@ -23,7 +23,7 @@ from autograder.running import students
 from autograder.running.grade import grade_file
 
 ROOT = Path(__file__).resolve().parents[1]
-KEYS = ("ex1", "ex2", "ex3")
+KEYS = [k for k, ex in EXERCISES.items() if ex.numbers is not None]
 IDS = [f"s{1000 + i}" for i in range(60)]
 
 

@@ -14,10 +14,10 @@ from pathlib import Path
 import nbformat
 
 from autograder.check import variants
-from autograder.exercises import ex3
+from autograder.exercises import EXERCISES, ex3
 
 ROOT = Path(__file__).resolve().parents[2]
-FILES = {"ex1": "ex1_cubic.ipynb", "ex2": "ex2_flatness.ipynb", "ex3": "ex3_timescaling.ipynb"}
+FILES = {key: ex.filename for key, ex in EXERCISES.items()}
 
 
 @dataclass(frozen=True)
