@@ -72,16 +72,10 @@ def your_numbers(exercise: str, student_id="") -> dict:
         if variants.normalize(student_id)
         else "no STUDENT_ID: the lesson's own numbers"
     )
-    print(f"Your numbers for exercise {_exercise(exercise).number} ({who}):")
+    print(f"Your numbers for exercise {variants.with_numbers(exercise).number} ({who}):")
     for line in variants.describe(exercise, n):
         print("  " + line)
     return n
-
-
-def _exercise(key: str):
-    from ..exercises import EXERCISES  # imported here: the exercise modules import this package
-
-    return EXERCISES[key]
 
 
 def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
@@ -111,7 +105,7 @@ def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
 
 
 def _value_outcomes(spec, qid, answers, student_id):
-    q = _exercise(spec["exercise"]).question(qid)
+    q = variants.with_numbers(spec["exercise"]).question(qid)
     n = variants.numbers(spec["exercise"], student_id)
     right = q.right(n)
     outcomes, got, tols = [], {}, {}

@@ -68,7 +68,8 @@ def _choices(exercise: str, sid: str, j: int, options: list[tuple]) -> list:
     return picked
 
 
-def _exercise(key: str):
+def with_numbers(key: str):
+    """The exercise ``key``, which must have by-hand numbers (else a ValueError)."""
     from ..exercises import EXERCISES  # imported here: the exercise modules import this one
 
     ex = EXERCISES.get(key)
@@ -106,13 +107,13 @@ def distinguishes(exercise, n: dict) -> bool:
 
 def acceptable(exercise: str, numbers: dict) -> bool:
     """Whether ``numbers`` are friendly and tell every named mistake of the exercise apart."""
-    ex = _exercise(exercise)
+    ex = with_numbers(exercise)
     return ex.numbers.acceptable(numbers) and distinguishes(ex, numbers)
 
 
 @cache
 def _numbers(exercise: str, sid: str) -> tuple:
-    spec = _exercise(exercise).numbers
+    spec = with_numbers(exercise).numbers
     if not sid:
         return tuple(sorted(spec.default.items()))
     for j in range(10_000):
@@ -135,4 +136,4 @@ def numbers(exercise: str, student_id="") -> dict:
 
 def describe(exercise: str, n: dict) -> list[str]:
     """The numbers as the notebook prints them, one line per question."""
-    return _exercise(exercise).numbers.describe(n)
+    return with_numbers(exercise).numbers.describe(n)
