@@ -11,9 +11,11 @@ from trajgen import (
     FlatnessSingularity,
     NoMotionError,
     ViaPointError,
+    drivable,
     flat_to_state_input,
     plan_unicycle,
     pose_to_flat,
+    side_slip,
 )
 
 HOMEWORK = dict(start=(0, 0, -np.pi / 2, 0.5), goal=(5, 5, -np.pi / 2, 0.5), T=15)
@@ -231,3 +233,51 @@ def test_slowest_is_nan_when_the_speed_has_no_minimum_inside():
     speed = np.hypot(*traj(np.linspace(0, 10, 1001), 1).T)
     assert np.argmin(speed) == 0 and 0 < np.argmax(speed) < 1000  # a maximum, not a minimum
     assert all(np.isnan(traj.slowest()))
+
+
+# --- The no-side-slip residual of sampled motion (chapter 3) ---------------------------------
+
+
+def test_the_side_slip_of_a_sampled_plan_vanishes_as_the_samples_get_denser():
+    traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15.0)
+    worst = []
+    for n in (51, 201, 801):
+        s = traj.sample(n)
+        worst.append(np.abs(side_slip(s.x, s.y, s.theta, s.t)).max())
+    assert worst[0] > worst[1] > worst[2] and worst[0] / worst[2] > 10  # first order at the ends
+    s = traj.sample(801)
+    assert drivable(s.x, s.y, s.theta, s.t, tol=0.01)
+
+
+def test_a_heading_fitted_on_its_own_slips_sideways_at_half_a_metre_per_second():
+    """Chapter 3's example: the homework curve with the heading held at -pi/2."""
+    traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15.0)
+    s = traj.sample(1501)
+    r = side_slip(s.x, s.y, np.full_like(s.t, -np.pi / 2), s.t)
+    assert r[750] == pytest.approx(-0.5, abs=1e-6)  # t = 7.5 s: xd = 0.5 m/s, all sideways
+    assert not drivable(s.x, s.y, np.full_like(s.t, -np.pi / 2), s.t, tol=0.1)
+
+
+def test_the_side_slip_is_the_velocity_across_the_heading_whatever_its_wrapping():
+    t = np.linspace(0.0, 3.0, 31)
+    x, y = 2 * t, -t  # velocity (2, -1)
+    theta = np.full_like(t, 0.3)
+    expected = 2 * np.sin(0.3) + np.cos(0.3)
+    np.testing.assert_allclose(side_slip(x, y, theta, t), expected, rtol=1e-12)
+    np.testing.assert_allclose(side_slip(x, y, theta + 4 * np.pi, t), expected, rtol=1e-12)
+    # Uneven samples: numpy.gradient's second-order differences are still exact on a line.
+    t2 = np.array([0.0, 0.1, 0.5, 0.6, 2.0])
+    np.testing.assert_allclose(side_slip(2 * t2, -t2, 0.3 + 0 * t2, t2), expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: side_slip([0, 1], [0, 0], [0, 0], [0, 0]), r"`t` must have at least 2 increasing"),
+        (lambda: side_slip([0, 1, 2], [0, 0], [0, 0], [0, 1]), r"`x` must have shape \(2\)"),
+        (lambda: drivable([0, 1], [0, 0], [0, 0], [0, 1], -1), r"`tol` must be >= 0; got -1"),
+    ],
+)
+def test_side_slip_errors_name_the_argument(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()

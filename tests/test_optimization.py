@@ -18,6 +18,8 @@ from trajgen import (
     direct_min_effort,
     effort_cost,
     kkt_solve,
+    min_derivative_constraints,
+    min_derivative_cost,
     min_derivative_trajectory,
     snap_cost_matrix,
 )
@@ -457,3 +459,45 @@ def test_effort_cost_rejects_bad_input():
         effort_cost([1.0, 2.0, 3.0], 0.1)
     with pytest.raises(ValueError, match=r"`dt` must be positive; got 0.0"):
         effort_cost([[1.0, 2.0]], 0.0)
+
+
+# ------------------------------------------------------------------ the QP's parts, as functions
+
+
+@settings(max_examples=30, deadline=None)
+@given(problems(max_segments=5), orders)
+def test_the_qp_parts_hold_the_optimum_and_its_cost(problem, r):
+    """The banded optimum meets the constraints, and a^T Q a is its cost."""
+    w, h = problem
+    A, b = min_derivative_constraints(w, h, r)
+    N = len(h)
+    assert A.shape == (N + 1 + (N - 1) * r + 2 * (r - 1), 2 * r * N)
+    assert np.linalg.matrix_rank(A) == len(A)  # independent rows
+    pp = min_derivative_trajectory(w, h, order=r)
+    a = pp.coeffs.reshape(N * 2 * r, -1)
+    rel_close(A @ a, b, 1e-9, np.abs(w).max() + 1e-12)
+    Q = min_derivative_cost(h, r)
+    assert np.einsum("id,ij,jd->", a, Q, a) == pytest.approx(pp.cost(), rel=1e-8, abs=1e-12)
+
+
+def test_the_constraint_rows_follow_their_documented_order():
+    """Two quintic segments (order 3) of 1 s and 2 s: waypoints, the end, the joint, rest."""
+    A, b = min_derivative_constraints([0.0, 1.0, 3.0], [1.0, 2.0], 3)
+    assert A.shape == (3 + 3 + 4, 12) and b.tolist() == [0, 1, 3] + [0] * 7
+    a = np.arange(12.0)  # any coefficients: each row reads off what it says
+    seg0, seg1 = a[:6], a[6:]
+    expected = [
+        poly_eval(seg0, 0.0),
+        poly_eval(seg1, 0.0),
+        poly_eval(seg1, 2.0),
+        *[poly_eval(seg0, 1.0, k) - poly_eval(seg1, 0.0, k) for k in range(3)],
+        poly_eval(seg0, 0.0, 1),
+        poly_eval(seg1, 2.0, 1),
+        poly_eval(seg0, 0.0, 2),
+        poly_eval(seg1, 2.0, 2),
+    ]
+    np.testing.assert_allclose(A @ a, expected)
+    with pytest.raises(ValueError, match=r"`waypoints` must have one row per knot, 3 for 2"):
+        min_derivative_constraints([0.0, 1.0], [1.0, 2.0], 3)
+    with pytest.raises(ValueError, match=r"`durations` must all be positive; got 0.0 at index 1"):
+        min_derivative_cost([1.0, 0.0], 2)

@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import quad
 
 from trajgen import (
+    arc_length_clock,
     check_limits,
     min_duration_for_speed,
     plan_unicycle,
+    pointwise_clock,
+    pointwise_speed,
     poly_eval,
     required_stretch,
     retime,
@@ -109,8 +113,95 @@ def test_retime_coeffs_scales_the_dth_derivative_by_k_to_the_minus_d():
         (lambda: required_stretch(HOMEWORK, 1, np.inf), ValueError, r"`omega_max` must be finite"),
         (lambda: retime_coeffs([], 2), ValueError, r"`coeffs` must be a non-empty array"),
         (lambda: min_duration_for_speed(1, -1), ValueError, r"`v_max` must be positive"),
+        (lambda: pointwise_speed([0.5, 0.0], 0, 1, 1), ValueError, r"`V` must be positive every"),
+        (lambda: pointwise_speed(0.5, 0, 1, -1), ValueError, r"`omega_max` must be positive"),
+        (lambda: arc_length_clock([0, 1, 1], [1, 1, 1]), ValueError, r"`s` must have at least 2"),
+        (lambda: arc_length_clock([0, 1], [1, 0]), ValueError, r"`V_tilde` must be positive"),
+        (lambda: arc_length_clock([0, 1], [1]), ValueError, r"`V_tilde` must have shape \(2\)"),
+        (lambda: pointwise_clock([1], 1, 1), TypeError, r"`traj` must be a UnicycleTrajectory"),
     ],
 )
 def test_errors_name_the_argument(call, exc, match):
     with pytest.raises(exc, match=match):
         call()
+
+
+# --- Slowing down only where a limit needs it ------------------------------------------------
+
+
+def _analytic_homework(v_max=0.5, omega_max=1.0):
+    """Arc length and pointwise duration by adaptive quadrature of the exact speed and turn rate:
+    ds = V dt, and d(tau) = ds / V~ = max(1, V / v_max, |omega| / omega_max) dt."""
+
+    def state(t):
+        return HOMEWORK.evaluate(t)
+
+    def slowdown(t):
+        s = state(t)
+        return max(1.0, s.V / v_max, abs(s.omega) / omega_max)
+
+    kinks = [1.4, 7.5, 13.6]  # near where the limits start and stop binding
+    length = quad(lambda t: state(t).V, 0, 15, limit=400)[0]
+    return length, quad(slowdown, 0, 15, limit=400, points=kinks)[0]
+
+
+def test_the_homework_slowed_only_where_needed_takes_20_11_s_not_27_04():
+    length, T = _analytic_homework()
+    assert round(length, 3) == 8.494 and round(T, 2) == 20.11
+    c = pointwise_clock(HOMEWORK, 0.5, 1.0)
+    assert c.length == pytest.approx(length, rel=1e-7)
+    assert c.T == pytest.approx(T, rel=1e-6)
+    assert round(required_stretch(HOMEWORK, 0.5, 1.0) * 15, 2) == 27.04
+    # Both limits hold everywhere on the new clock, and the same path is driven.
+    assert c.V_tilde.max() <= 0.5 * (1 + 1e-12)
+    assert np.abs(c.omega_tilde).max() <= 1.0 * (1 + 1e-12)
+    np.testing.assert_allclose(np.gradient(c.tau, c.s), 1 / c.V_tilde, rtol=2e-2)
+
+
+def test_the_sampled_clock_converges_to_the_integral():
+    _, T = _analytic_homework()
+    errors = [abs(pointwise_clock(HOMEWORK, 0.5, 1.0, n).T - T) for n in (101, 401, 1601)]
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-3 and errors[0] / errors[2] > 50  # about 1/n^2
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(0.05, 3), min_size=1, max_size=8),
+    st.lists(st.floats(-4, 4), min_size=1, max_size=8),
+    st.floats(0.1, 2),
+    st.floats(0.1, 2),
+)
+def test_pointwise_speed_slows_down_only_and_keeps_the_curvature(V, omega, v_max, omega_max):
+    n = min(len(V), len(omega))
+    V, omega = np.array(V[:n]), np.array(omega[:n])
+    Vt, wt = pointwise_speed(V, omega, v_max, omega_max)
+    assert np.all(Vt <= V) and np.all(Vt <= v_max * (1 + 1e-12))
+    assert np.all(np.abs(wt) <= omega_max * (1 + 1e-12))
+    np.testing.assert_allclose(wt / Vt, omega / V, rtol=1e-12)  # the same curve
+    # It slows down no more than needed: at each point one of the three bounds is met.
+    with np.errstate(over="ignore"):
+        turning = np.where(omega != 0, omega_max * V / np.where(omega != 0, abs(omega), 1), np.inf)
+    np.testing.assert_allclose(Vt, np.minimum.reduce([V, np.full(n, v_max), turning]), rtol=1e-12)
+
+
+def test_driving_straight_the_turn_rate_limit_does_not_bind():
+    with np.errstate(all="raise"):  # no division by omega = 0, not even a warning
+        Vt, wt = pointwise_speed([0.2, 0.8], [0.0, -0.0], 0.5, 1.0)
+    assert Vt.tolist() == [0.2, 0.5] and np.all(wt == 0)
+
+
+def test_the_arc_length_clock_at_constant_speed_is_distance_over_speed():
+    s = np.linspace(0, 3, 7)
+    np.testing.assert_allclose(arc_length_clock(s, np.full(7, 0.5)), s / 0.5)
+    # Linear speed: exact for 1/V~ piecewise linear in s.
+    assert arc_length_clock([0.0, 1.0], [1.0, 0.5]).tolist() == [0.0, 1.5]
+
+
+@pytest.mark.parametrize("v_max, omega_max", [(0.5, 1.0), (0.3, 2.0), (2.0, 0.4), (5.0, 5.0)])
+def test_the_pointwise_clock_is_never_slower_than_the_uniform_stretch(v_max, omega_max):
+    c = pointwise_clock(HOMEWORK, v_max, omega_max, 4001)
+    k = required_stretch(HOMEWORK, v_max, omega_max)
+    assert 15 * (1 - 1e-9) <= c.T <= k * 15 * (1 + 1e-6)
+    if k == 1.0:  # nothing to slow down: the original clock
+        np.testing.assert_allclose(c.tau, c.t, rtol=1e-5)  # two trapezoid rules: O(1/n^2)

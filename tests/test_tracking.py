@@ -16,7 +16,10 @@ from trajgen import (
     plan_unicycle,
     receding_horizon,
     reference_at,
+    replan,
     simulate_unicycle,
+    tracking_errors,
+    tracking_law,
     unicycle_step,
 )
 
@@ -319,3 +322,73 @@ def test_reference_at_uses_the_librarys_one_stop_threshold(V0, moving):
         assert (theta, omega) == (s.theta, s.omega) and theta == pytest.approx(np.pi / 2)
     else:
         assert (theta, omega) == (pytest.approx(np.arctan2(a[1], a[0])), 0.0)
+
+
+# --- The tracking law and one re-plan as functions (exercise 6 grades against them) ---------
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(-3, 3), min_size=8, max_size=8),
+    st.lists(st.floats(0, 5), min_size=3, max_size=3),
+)
+def test_the_tracking_law_in_frame_coordinates(values, gains):
+    """Rotating and shifting the world changes nothing; the error is the reference seen from
+    the robot, and the commands are the chapter's law."""
+    xr, yr, thr, Vr, wr, x, y, th = values
+    ref, pose = np.array([xr, yr, thr, Vr, wr]), np.array([x, y, th])
+    V, omega = tracking_law(ref, pose, *gains)
+    ex, ey, eth = tracking_errors(ref, pose)
+    # The reference in the robot's frame, by a rotation matrix rather than the formula.
+    R = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
+    np.testing.assert_allclose([ex, ey], R @ [xr - x, yr - y], atol=1e-12)
+    assert np.cos(eth) == pytest.approx(np.cos(thr - th)) and abs(eth) <= np.pi
+    kx, ky, kth = gains
+    assert V == pytest.approx(Vr * np.cos(eth) + kx * ex, abs=1e-12)
+    assert omega == pytest.approx(wr + Vr * (ky * ey + kth * np.sin(eth)), abs=1e-12)
+    turn = 0.7  # the same situation in a rotated, shifted world
+    c, s_ = np.cos(turn), np.sin(turn)
+
+    def moved(p):
+        return [c * p[0] - s_ * p[1] + 1.0, s_ * p[0] + c * p[1] - 2.0, p[2] + turn]
+
+    V2, omega2 = tracking_law([*moved(ref[:3]), Vr, wr], moved(pose), *gains)
+    assert (V2, omega2) == pytest.approx((V, omega), abs=1e-9)
+
+
+def test_the_tracking_law_runs_many_robots_at_once_as_the_controller_runs_one():
+    ref = plan_unicycle(START, GOAL, T)
+    ctrl = TrackingController(ref, 2.0, 8.0, 4.0)
+    rng = np.random.default_rng(3)
+    poses = reference_at(ref, 4.0)[:3] + rng.normal(scale=0.3, size=(6, 3))
+    V, omega = tracking_law(reference_at(ref, 4.0), poses)
+    assert V.shape == omega.shape == (6,)
+    for k, p in enumerate(poses):
+        assert (V[k], omega[k]) == pytest.approx(ctrl(4.0, p), abs=1e-12)
+    with pytest.raises(ValueError, match=r"`reference` must end in \(x_r, y_r, theta_r, V_r"):
+        tracking_law([0, 0, 0], [0, 0, 0])
+
+
+@pytest.mark.parametrize("remaining", [12.0, 3.0, 1.0, 0.4, 0.0])
+def test_a_replan_starts_at_the_measured_pose_and_meets_the_goal_when_it_is_due(remaining):
+    pose, speed = np.array([1.0, -0.5, 0.4]), 0.7
+    plan = replan(pose, speed, GOAL, remaining)
+    start = plan.evaluate(0.0)
+    assert (start.x, start.y, start.theta, start.V) == pytest.approx((*pose, speed), abs=1e-12)
+    assert plan.T == max(remaining, 1.0)
+    # At the goal's time the plan is at the goal, moving on along the goal's heading.
+    ahead = plan.T - remaining
+    end = plan.evaluate(remaining)
+    if ahead == 0:
+        assert (end.x, end.y, end.V) == pytest.approx((5.0, 5.0, 0.5), abs=1e-9)
+    else:  # the goal moved on at 0.5 m/s along -pi/2 (south) by the end of the plan
+        fin = plan.evaluate(plan.T)
+        assert (fin.x, fin.y) == pytest.approx((5.0, 5.0 - 0.5 * ahead), abs=1e-9)
+
+
+def test_receding_horizon_makes_its_plans_by_replan():
+    push = Disturbance(sigma_xy=0.05, seed=4)
+    run = receding_horizon(START, GOAL, T, 0.5, push)
+    k = 20
+    again = replan(run.poses[k], run.plans[k].evaluate(0.0).V, GOAL, T - run.t[k])
+    np.testing.assert_allclose(again.coeffs, run.plans[k].coeffs, atol=1e-12)

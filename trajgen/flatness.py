@@ -130,6 +130,67 @@ def pose_to_flat(x, y, theta, V):
     return np.array([[x, y], [V * np.cos(theta), V * np.sin(theta)]])
 
 
+def side_slip(x, y, theta, t) -> np.ndarray:
+    """The sideways velocity ``xd sin(theta) - yd cos(theta)`` of a sampled motion [m/s].
+
+    Zero where the motion obeys the unicycle's no-side-slip constraint (lesson, chapter 3):
+    the robot moves only along its heading. The velocity is estimated from the samples with
+    :func:`numpy.gradient` (central differences inside, one-sided at the two ends).
+
+    Parameters
+    ----------
+    x, y, theta : array_like, shape (n,)
+        Position [m] and heading [rad] at the sample times; the heading may be wrapped or not.
+    t : array_like, shape (n,)
+        Sample times [s], increasing, n >= 2.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Positive when the robot slides to its right.
+
+    Examples
+    --------
+    Driving along x facing x: no slip. Facing y on the same motion: 1 m/s to the right.
+
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> side_slip(t, 0 * t, 0 * t, t).tolist(), side_slip(t, 0 * t, 0 * t + np.pi / 2, t).tolist()
+    ([0.0, 0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0, 1.0])
+    """
+    t = finite_array("t", t, ndim=1)
+    if len(t) < 2 or np.any(np.diff(t) <= 0):
+        raise ValueError(f"`t` must have at least 2 increasing samples; got {t.tolist()[:8]}")
+    x, y, theta = (
+        finite_array(n, v, shape=(len(t),)) for n, v in (("x", x), ("y", y), ("theta", theta))
+    )
+    xd, yd = np.gradient(x, t), np.gradient(y, t)
+    return xd * np.sin(theta) - yd * np.cos(theta)
+
+
+def drivable(x, y, theta, t, tol) -> bool:
+    """Whether a sampled motion is drivable by a unicycle: ``|side_slip| <= tol`` at every sample.
+
+    Parameters
+    ----------
+    x, y, theta, t : array_like, shape (n,)
+        As for :func:`side_slip`.
+    tol : float
+        Largest sideways speed accepted [m/s], >= 0 (differences of samples are not exact).
+
+    Examples
+    --------
+    A quarter circle driven with the heading along it, and the same circle facing east:
+
+    >>> t = np.linspace(0.0, np.pi / 2, 201)
+    >>> drivable(np.sin(t), 1 - np.cos(t), t, t, tol=0.01)
+    True
+    >>> drivable(np.sin(t), 1 - np.cos(t), 0 * t, t, tol=0.01)
+    False
+    """
+    tol = nonnegative("tol", tol)
+    return bool(np.max(np.abs(side_slip(x, y, theta, t))) <= tol)
+
+
 @dataclass(frozen=True)
 class UnicycleState:
     """Flat outputs, their derivatives and the recovered state and inputs at times ``t``."""

@@ -77,15 +77,89 @@ def kkt_solve(Q, A, b) -> np.ndarray:
     return np.linalg.solve(K, rhs)[:n]
 
 
-def _dense(waypoints, h, r):
-    """Minimum-derivative coefficients via the dense KKT system; shape (N, 2r, d)."""
-    N, d = len(h), waypoints.shape[1]
-    nc = 2 * r  # degree 2r - 1 per segment
-    Q = np.zeros((N * nc, N * nc))
-    for i in range(N):
-        Q[i * nc : (i + 1) * nc, i * nc : (i + 1) * nc] = derivative_cost_matrix(h[i], r, nc)
+def min_derivative_cost(durations, order: int) -> np.ndarray:
+    """The cost matrix of a piecewise polynomial: one block per segment, in local time.
 
+    Block ``i`` is :func:`~trajgen.polynomial.derivative_cost_matrix` of segment ``i``'s
+    duration, for polynomials of degree ``2 order - 1`` (``2 order`` coefficients each), so
+    that ``a^T Q a`` is the integral of the squared ``order``-th derivative over all segments.
+
+    Parameters
+    ----------
+    durations : array_like, shape (N,)
+        Segment durations [s], > 0.
+    order : {2, 3, 4}
+
+    Returns
+    -------
+    ndarray, shape (2 order N, 2 order N)
+        Block diagonal; the unknowns are segment 0's coefficients, then segment 1's, ...
+
+    Examples
+    --------
+    >>> Q = min_derivative_cost([1.0, 2.0], order=2)
+    >>> Q.shape, bool(np.allclose(Q[4:, 4:], derivative_cost_matrix(2.0, 2, 4)))
+    ((8, 8), True)
+    """
+    order = _check_order(order)
+    h = _durations(durations)
+    nc = 2 * order
+    Q = np.zeros((len(h) * nc, len(h) * nc))
+    for i, hi in enumerate(h):
+        Q[i * nc : (i + 1) * nc, i * nc : (i + 1) * nc] = derivative_cost_matrix(hi, order, nc)
+    return Q
+
+
+def min_derivative_constraints(waypoints, durations, order: int):
+    """The equality constraints ``A a = b`` of the minimum-derivative problem, row by row.
+
+    The unknowns ``a`` are the coefficients of each segment in increasing powers of its local
+    time (segment 0's ``2 order``, then segment 1's, ...). The rows, in this order:
+
+    1. each segment starts at its waypoint: ``x_i(0) = w_i`` (N rows);
+    2. the last segment ends at the last waypoint: ``x_{N-1}(h_{N-1}) = w_N`` (1 row);
+    3. at each joint ``i = 1..N-1``, for ``k = 0..order-1``, the k-th derivatives meet:
+       ``x_{i-1}^(k)(h_{i-1}) - x_i^(k)(0) = 0`` ((N-1) order rows);
+    4. at rest at both ends, for ``k = 1..order-1``: ``x_0^(k)(0) = 0``, then
+       ``x_{N-1}^(k)(h_{N-1}) = 0`` (2 (order-1) rows).
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (N + 1,) or (N + 1, d)
+        Positions [m].
+    durations : array_like, shape (N,)
+        Segment durations [s], > 0.
+    order : {2, 3, 4}
+
+    Returns
+    -------
+    A : ndarray, shape (N + 1 + (N - 1) order + 2 (order - 1), 2 order N)
+    b : ndarray, shape (len(A),) or (len(A), d)
+
+    Examples
+    --------
+    One cubic segment from 0 to 1 at rest (order 2): position at both ends, velocity at both.
+
+    >>> A, b = min_derivative_constraints([0.0, 1.0], [1.0], order=2)
+    >>> A
+    array([[1., 0., 0., 0.],
+           [1., 1., 1., 1.],
+           [0., 1., 0., 0.],
+           [0., 1., 2., 3.]])
+    >>> b
+    array([0., 1., 0., 0.])
+    """
+    order = _check_order(order)
+    h = _durations(durations)
+    w = finite_array("waypoints", waypoints)
+    if w.ndim not in (1, 2) or len(w) != len(h) + 1:
+        raise ValueError(
+            f"`waypoints` must have one row per knot, {len(h) + 1} for {len(h)} segments; got "
+            f"shape {w.shape}"
+        )
+    N, nc = len(h), 2 * order
     rows, rhs = [], []
+    zero = np.zeros(w.shape[1:])
 
     def row(pieces):
         """A constraint row from {segment: coefficient row}."""
@@ -94,26 +168,39 @@ def _dense(waypoints, h, r):
             out[i * nc : (i + 1) * nc] += piece
         return out
 
-    # Waypoints: each segment starts at its waypoint, the last one also ends at the goal.
-    for i in range(N):
+    for i in range(N):  # each segment starts at its waypoint, the last one also ends at the goal
         rows.append(row({i: derivative_row(nc, 0.0, 0)}))
-        rhs.append(waypoints[i])
+        rhs.append(w[i])
     rows.append(row({N - 1: derivative_row(nc, h[-1], 0)}))
-    rhs.append(waypoints[N])
-    # Continuity of derivatives 0..r-1 where segment i-1 ends and segment i begins.
-    for i in range(1, N):
-        for k in range(r):
+    rhs.append(w[N])
+    for i in range(1, N):  # derivatives 0..r-1 continuous where segment i-1 ends and i begins
+        for k in range(order):
             rows.append(row({i - 1: derivative_row(nc, h[i - 1], k), i: -derivative_row(nc, 0, k)}))
-            rhs.append(np.zeros(d))
-    # Rest at both ends: derivatives 1..r-1 are zero.
-    for k in range(1, r):
+            rhs.append(zero)
+    for k in range(1, order):  # rest at both ends: derivatives 1..r-1 are zero
         rows.append(row({0: derivative_row(nc, 0.0, k)}))
-        rhs.append(np.zeros(d))
+        rhs.append(zero)
         rows.append(row({N - 1: derivative_row(nc, h[-1], k)}))
-        rhs.append(np.zeros(d))
+        rhs.append(zero)
+    return np.array(rows), np.array(rhs)
 
-    a = kkt_solve(Q, np.array(rows), np.array(rhs))
-    return a.reshape(N, nc, d)
+
+def _durations(durations) -> np.ndarray:
+    """Segment durations as a float array: one or more, all positive."""
+    h = finite_array("durations", durations, ndim=1)
+    if len(h) == 0:
+        raise ValueError("`durations` must have at least one segment; got none")
+    if np.any(h <= 0):
+        bad = np.flatnonzero(h <= 0)[0]
+        raise ValueError(f"`durations` must all be positive; got {h[bad]} at index {bad}")
+    return h
+
+
+def _dense(waypoints, h, r):
+    """Minimum-derivative coefficients via the dense KKT system; shape (N, 2r, d)."""
+    A, b = min_derivative_constraints(waypoints, h, r)
+    a = kkt_solve(min_derivative_cost(h, r), A, b)
+    return a.reshape(len(h), 2 * r, waypoints.shape[1])
 
 
 # --------------------------------------------------------------------------------------------
@@ -296,9 +383,7 @@ def min_derivative_trajectory(
             f"`durations` must have one entry per segment, {len(w) - 1} for {len(w)} waypoints; "
             f"got {len(h)}"
         )
-    if np.any(h <= 0):
-        bad = np.flatnonzero(h <= 0)[0]
-        raise ValueError(f"`durations` must all be positive; got {h[bad]} at index {bad}")
+    h = _durations(h)
     coeffs = _dense(w, h, order) if method == "dense" else _banded(w, h, order)
     breaks = np.concatenate([[0.0], np.cumsum(h)])
     return PiecewisePolynomial(breaks, coeffs, order, scalar=scalar)

@@ -3,6 +3,11 @@
 A trajectory is a path plus a timing law. Stretching time uniformly, ``t' = k t``, leaves the
 path, the heading and the curvature unchanged and divides the d-th time derivative by ``k**d``:
 speed and turn rate scale by ``1/k``, accelerations by ``1/k**2``.
+
+A uniform stretch slows the whole trajectory down for the one place where a limit binds. The
+pointwise alternative (:func:`pointwise_clock`) slows down only where a limit needs it: along the
+arc length ``s`` the speed becomes ``V~ = min(V, v_max, omega_max V / |omega|)``, and the new
+clock is ``tau(s) = integral ds / V~``.
 """
 
 from __future__ import annotations
@@ -10,9 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import minimize_scalar
 
-from ._validate import choice, finite_array, positive, real
+from ._validate import choice, finite_array, integer, positive, real
 from .flatness import UnicycleTrajectory
 from .piecewise import PiecewisePolynomial
 
@@ -265,3 +271,159 @@ def required_stretch(traj: UnicycleTrajectory, v_max, omega_max) -> float:
     1.802776
     """
     return check_limits(traj, v_max, omega_max).stretch
+
+
+def pointwise_speed(V, omega, v_max, omega_max):
+    """Slow down only where a limit needs it: the speed and turn rate at each point of a path.
+
+    ``V~ = min(V, v_max, omega_max V / |omega|)`` and ``omega~ = omega V~ / V``: the speed never
+    rises, the turn rate stays within ``omega_max`` and the curvature ``omega / V`` is kept.
+    Where ``omega = 0`` the robot drives straight and the turn-rate limit does not bind.
+
+    Parameters
+    ----------
+    V : array_like
+        Speed along the path [m/s], > 0 (a path that moves).
+    omega : array_like
+        Turn rate [rad/s], broadcastable with ``V``.
+    v_max, omega_max : float
+        Limits [m/s], [rad/s], > 0.
+
+    Returns
+    -------
+    V_tilde, omega_tilde : ndarray
+        Of the broadcast shape of ``V`` and ``omega``.
+
+    Examples
+    --------
+    Straight and slow (kept), straight and fast (speed limit), turning hard (turn-rate limit):
+
+    >>> V_t, w_t = pointwise_speed([0.3, 0.9, 0.2], [0.0, 0.0, 1.6], v_max=0.5, omega_max=1.0)
+    >>> V_t.tolist(), w_t.tolist()
+    ([0.3, 0.5, 0.125], [0.0, 0.0, 1.0])
+    """
+    V, omega = np.broadcast_arrays(finite_array("V", V), finite_array("omega", omega))
+    if np.any(V <= 0):
+        raise ValueError(f"`V` must be positive everywhere (a path that moves); got {V.min():g}")
+    v_max, omega_max = positive("v_max", v_max), positive("omega_max", omega_max)
+    turn = np.abs(omega)
+    turning = np.full(V.shape, np.inf)  # omega = 0: no turn-rate limit on the speed
+    with np.errstate(over="ignore"):  # a tiny |omega| binds as little as none
+        np.divide(omega_max * V, turn, out=turning, where=turn > 0)
+    V_tilde = np.minimum(np.minimum(V, v_max), turning)
+    return V_tilde, omega * (V_tilde / V)
+
+
+def arc_length_clock(s, V_tilde) -> np.ndarray:
+    """The clock of a path driven at speed ``V_tilde(s)``: ``tau(s) = integral_0^s ds' / V~``.
+
+    Integrated with the trapezoid rule over the samples.
+
+    Parameters
+    ----------
+    s : array_like, shape (n,)
+        Arc length at the samples [m], increasing, n >= 2.
+    V_tilde : array_like, shape (n,)
+        Speed at the samples [m/s], > 0.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Time [s] at which each sample is reached; ``tau[0] = 0``.
+
+    Examples
+    --------
+    Two metres at 0.5 m/s, then one at 1 m/s (the speed changes linearly in between):
+
+    >>> arc_length_clock([0.0, 2.0, 3.0], [0.5, 0.5, 1.0]).tolist()
+    [0.0, 4.0, 5.5]
+    """
+    s = finite_array("s", s, ndim=1)
+    V_tilde = finite_array("V_tilde", V_tilde, shape=(len(s),))
+    if len(s) < 2 or np.any(np.diff(s) <= 0):
+        raise ValueError(f"`s` must have at least 2 increasing samples; got {s.tolist()[:8]}")
+    if np.any(V_tilde <= 0):
+        raise ValueError(f"`V_tilde` must be positive; got {V_tilde.min():g}")
+    return cumulative_trapezoid(1.0 / V_tilde, s, initial=0.0)
+
+
+@dataclass(frozen=True)
+class PointwiseClock:
+    """A trajectory slowed down only where a limit needs it, sampled (:func:`pointwise_clock`).
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Original times of the samples [s].
+    s : ndarray, shape (n,)
+        Arc length [m].
+    V, omega : ndarray, shape (n,)
+        Original speed [m/s] and turn rate [rad/s].
+    V_tilde, omega_tilde : ndarray, shape (n,)
+        Rescaled speed and turn rate.
+    tau : ndarray, shape (n,)
+        The new clock: time at which each sample is reached [s].
+    """
+
+    t: np.ndarray
+    s: np.ndarray
+    V: np.ndarray
+    omega: np.ndarray
+    V_tilde: np.ndarray
+    omega_tilde: np.ndarray
+    tau: np.ndarray
+
+    @property
+    def length(self) -> float:
+        """Arc length of the path [m]."""
+        return float(self.s[-1])
+
+    @property
+    def T(self) -> float:
+        """Duration on the new clock [s]."""
+        return float(self.tau[-1])
+
+
+def pointwise_clock(traj: UnicycleTrajectory, v_max, omega_max, n: int = 20001) -> PointwiseClock:
+    """Retime a trajectory pointwise: slow down only where ``v_max`` or ``omega_max`` needs it.
+
+    The trajectory is sampled at ``n`` times; its arc length ``s`` is the integral of ``V dt``,
+    the speed along it becomes ``V~`` (:func:`pointwise_speed`) and the new clock is ``tau(s)``
+    (:func:`arc_length_clock`), both with the trapezoid rule. The same path is driven; only
+    where the original moves faster than a limit allows does it take longer. Unlike a uniform
+    stretch, the speed is not lowered where the limits already hold.
+
+    Parameters
+    ----------
+    traj : UnicycleTrajectory
+        The trajectory; it must not stop on the way.
+    v_max, omega_max : float
+        Limits [m/s], [rad/s].
+    n : int
+        Samples, >= 2; the duration converges as ``1/n**2``.
+
+    Returns
+    -------
+    PointwiseClock
+        ``.length`` the arc length, ``.T`` the new duration.
+
+    Examples
+    --------
+    The homework: 8.494 m of path, about 20.11 s instead of 27.04 s for the uniform stretch.
+
+    >>> traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
+    >>> c = pointwise_clock(traj, v_max=0.5, omega_max=1.0)
+    >>> round(c.length, 3), round(c.T, 2), round(required_stretch(traj, 0.5, 1.0) * traj.T, 2)
+    (8.494, 20.11, 27.04)
+    >>> round(float(c.V_tilde.max()), 9), round(float(np.abs(c.omega_tilde).max()), 9)
+    (0.5, 1.0)
+    """
+    if not isinstance(traj, UnicycleTrajectory):
+        raise TypeError(f"`traj` must be a UnicycleTrajectory; got {type(traj).__name__}")
+    n = integer("n", n, 2)
+    t = np.linspace(0.0, traj.T, n)
+    state = traj.evaluate(t)
+    s = cumulative_trapezoid(state.V, t, initial=0.0)
+    V_tilde, omega_tilde = pointwise_speed(state.V, state.omega, v_max, omega_max)
+    tau = arc_length_clock(s, V_tilde)
+    return PointwiseClock(t, s, state.V, state.omega, V_tilde, omega_tilde, tau)

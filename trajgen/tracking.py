@@ -281,6 +281,94 @@ def open_loop(traj):
     return controller
 
 
+def tracking_errors(reference, pose):
+    """The tracking error in the robot's frame: ahead, to the left, and in heading.
+
+    ::
+
+        e_x     =  cos(theta) (x_r - x) + sin(theta) (y_r - y)
+        e_y     = -sin(theta) (x_r - x) + cos(theta) (y_r - y)
+        e_theta =  theta_r - theta, wrapped to (-pi, pi]
+
+    Parameters
+    ----------
+    reference : array_like, shape (..., 3) or more
+        ``(x_r, y_r, theta_r, ...)`` [m, m, rad]: the pose where the robot should be (entries
+        after the third are ignored).
+    pose : array_like, shape (..., 3)
+        The measured ``(x, y, theta)``; broadcasts with ``reference`` (one reference, many
+        robots).
+
+    Returns
+    -------
+    e_x, e_y, e_theta : ndarray
+        Of the broadcast shape [m, m, rad].
+
+    Examples
+    --------
+    Facing north, the reference 1 m to the east is 1 m to the robot's right:
+
+    >>> [round(float(e), 9) for e in tracking_errors((1.0, 0.0, np.pi / 2), (0.0, 0.0, np.pi / 2))]
+    [0.0, -1.0, 0.0]
+    """
+    ref = finite_array("reference", reference)
+    pose = finite_array("pose", pose)
+    if ref.shape[-1:] < (3,) or pose.shape[-1:] != (3,):
+        raise ValueError(
+            f"`reference` and `pose` must end in (x, y, theta); got shapes {ref.shape} and "
+            f"{pose.shape}"
+        )
+    x, y, th = np.moveaxis(pose, -1, 0)
+    xr, yr, thr = np.moveaxis(ref[..., :3], -1, 0)
+    c, s = np.cos(th), np.sin(th)
+    dx, dy = xr - x, yr - y
+    return c * dx + s * dy, -s * dx + c * dy, np.angle(np.exp(1j * (thr - th)))
+
+
+def tracking_law(reference, pose, kx: float = 2.0, ky: float = 8.0, ktheta: float = 4.0):
+    """The commands of the unicycle tracking law (Kanayama et al., 1990), vectorised.
+
+    With the errors of :func:`tracking_errors` and the reference inputs ``V_r, omega_r``::
+
+        V     = V_r cos(e_theta) + kx e_x
+        omega = omega_r + V_r (ky e_y + ktheta sin(e_theta))
+
+    On the reference every error is zero and the commands are the reference inputs.
+
+    Parameters
+    ----------
+    reference : array_like, shape (..., 5)
+        ``(x_r, y_r, theta_r, V_r, omega_r)`` [m, m, rad, m/s, rad/s].
+    pose : array_like, shape (..., 3)
+        The measured ``(x, y, theta)``; broadcasts with ``reference``.
+    kx, ky, ktheta : float
+        Gains [1/s], [1/m^2], [1/m], >= 0 (the chapter's 2, 8 and 4).
+
+    Returns
+    -------
+    V, omega : ndarray
+        Commands [m/s], [rad/s] of the broadcast shape.
+
+    Examples
+    --------
+    One reference, two robots: on the plan, and 0.1 m to its right (it steers left):
+
+    >>> ref = (1.0, 0.0, 0.0, 1.0, 0.0)
+    >>> V, omega = tracking_law(ref, [[1.0, 0.0, 0.0], [1.0, -0.1, 0.0]])
+    >>> V.tolist(), omega.round(6).tolist()
+    ([1.0, 1.0], [0.0, 0.8])
+    """
+    ref = finite_array("reference", reference)
+    if ref.shape[-1:] != (5,):
+        raise ValueError(
+            f"`reference` must end in (x_r, y_r, theta_r, V_r, omega_r); got shape {ref.shape}"
+        )
+    kx, ky, ktheta = (nonnegative(n, k) for n, k in (("kx", kx), ("ky", ky), ("ktheta", ktheta)))
+    ex, ey, eth = tracking_errors(ref, pose)
+    Vr, wr = ref[..., 3], ref[..., 4]
+    return Vr * np.cos(eth) + kx * ex, wr + Vr * (ky * ey + ktheta * np.sin(eth))
+
+
 class TrackingController:
     """Closed-loop tracker of a reference trajectory (the classical unicycle tracking law).
 
@@ -328,20 +416,62 @@ class TrackingController:
 
     def errors(self, t, pose) -> np.ndarray:
         """``(e_x, e_y, e_theta)`` of ``pose`` against the reference at ``t``, shape (3,)."""
-        xr, yr, thr, _, _ = reference_at(self.traj, t)
-        x, y, th = pose
-        c, s = np.cos(th), np.sin(th)
-        dx, dy = xr - x, yr - y
-        return np.array([c * dx + s * dy, -s * dx + c * dy, np.angle(np.exp(1j * (thr - th)))])
+        return np.array(tracking_errors(reference_at(self.traj, t)[:3], pose))
 
     def __call__(self, t, pose):
-        _, _, _, Vr, wr = reference_at(self.traj, t)
+        ref = reference_at(self.traj, t)
         if t > self.traj.T:
-            Vr, wr = 0.0, 0.0
-        ex, ey, eth = self.errors(t, pose)
-        V = Vr * np.cos(eth) + self.kx * ex
-        omega = wr + Vr * (self.ky * ey + self.ktheta * np.sin(eth))
+            ref[3:] = 0.0  # the reference holds its final pose
+        V, omega = tracking_law(ref, pose, self.kx, self.ky, self.ktheta)
         return float(V), float(omega)
+
+
+def replan(pose, speed, goal, remaining, min_horizon: float = 1.0) -> UnicycleTrajectory:
+    """One receding-horizon re-plan: the flat cubic from the measured pose to the goal.
+
+    The plan starts at the measured pose with the given speed and reaches the goal over the
+    time remaining. When that is shorter than ``min_horizon`` (near the end, where a plan over
+    almost no time would demand huge inputs), it looks ``min_horizon`` ahead instead, to where
+    the goal's own motion (straight on at the goal speed) would be by then, so that it still
+    passes the goal when it is due.
+
+    Parameters
+    ----------
+    pose : array_like, shape (3,)
+        Measured ``(x, y, theta)`` [m, m, rad].
+    speed : float
+        Speed to start the plan with [m/s], > 0 (at V = 0 the plan would lose the heading).
+    goal : array_like, shape (4,)
+        ``(x, y, theta, V)`` due when ``remaining`` has passed.
+    remaining : float
+        Time left until the goal is due [s], >= 0.
+    min_horizon : float
+        Shortest planning horizon [s], > 0.
+
+    Returns
+    -------
+    UnicycleTrajectory
+        The plan, in its own time from 0 to ``max(remaining, min_horizon)``.
+
+    Examples
+    --------
+    Pushed 0.2 m to the left with 2 s to go, and with 0.5 s to go (1 s ahead, 0.5 m past the
+    goal, where it would be by then):
+
+    >>> plan = replan((2.0, 0.2, 0.0), 1.0, (4, 0, 0, 1), remaining=2.0)
+    >>> plan.T, (np.round(plan.flat(2.0), 12) + 0.0).tolist()  # + 0.0: no "-0."
+    (2.0, [4.0, 0.0])
+    >>> late = replan((3.5, 0.1, 0.0), 1.0, (4, 0, 0, 1), remaining=0.5)
+    >>> late.T, (np.round(late.flat(1.0), 12) + 0.0).tolist()
+    (1.0, [4.5, 0.0])
+    """
+    pose = finite_array("pose", pose, shape=(3,))
+    x, y, th, V = _check_pose("goal", goal)
+    remaining = nonnegative("remaining", remaining)
+    horizon = max(remaining, positive("min_horizon", min_horizon))
+    ahead = V * (horizon - remaining)
+    target = (x + ahead * np.cos(th), y + ahead * np.sin(th), th, V)
+    return plan_unicycle((*pose, positive("speed", speed)), target, horizon)
 
 
 class _RecedingHorizon:
@@ -349,7 +479,7 @@ class _RecedingHorizon:
     :func:`receding_horizon`).
 
     At time ``t`` it fits ``plan_unicycle((x, y, theta, V_c), goal, T - t)`` from the measured
-    pose (over at least ``min_horizon``, see :meth:`target`), with ``V_c`` the speed it is
+    pose (over at least ``min_horizon``, see :func:`replan`), with ``V_c`` the speed it is
     currently commanding, kept at least ``v_floor``: at V = 0 the flat map is singular and the
     plan would lose the measured heading. It returns that plan's inputs at its start. Called
     once per step, in order.
@@ -378,23 +508,9 @@ class _RecedingHorizon:
         self.min_horizon, self.v_floor = float(min_horizon), float(v_floor)
         self.plans: list[UnicycleTrajectory] = []
 
-    def target(self, t):
-        """Horizon [s] and goal pose of the plan made at ``t``.
-
-        Normally the goal over the remaining time. When that is shorter than ``min_horizon``,
-        the plan looks ``min_horizon`` ahead, to where the goal's own motion (straight on at
-        the goal speed) would be by then, so that it still passes the goal at ``T``.
-        """
-        remaining = self.T - t
-        horizon = max(remaining, self.min_horizon)
-        x, y, th, V = self.goal
-        ahead = V * (horizon - remaining)
-        return horizon, np.array([x + ahead * np.cos(th), y + ahead * np.sin(th), th, V])
-
     def __call__(self, t, pose):
         speed = max(self.v_cmd, self.v_floor)
-        horizon, target = self.target(t)
-        plan = plan_unicycle((pose[0], pose[1], pose[2], speed), target, horizon)
+        plan = replan(pose, speed, self.goal, self.T - t, self.min_horizon)
         self.plans.append(plan)
         _, _, _, _, omega = reference_at(plan, 0.0)
         # Where the plan expects to be one tick later: the speed to start the next plan from.
