@@ -6,8 +6,10 @@ import time
 import numpy as np
 import pytest
 
+from autograder.authoring.spec import rounded
 from autograder.check import kernel_side as ks
 from autograder.check.compare import Foreign, Tol, compare_array, compare_outputs, decode, fmt
+from autograder.check.misconceptions import close
 
 
 def roundtrip(value):
@@ -120,3 +122,22 @@ def test_formatting_is_short_and_readable():
 def test_decode_arguments_makes_only_the_listed_positions_arrays(n):
     args = ks.decode_args([[1, 2], [3] * n, 2.0], [0])
     assert isinstance(args[0], np.ndarray) and args[1] == [3] * n and args[2] == 2.0
+
+
+def test_a_yes_no_answer_is_compared_exactly():
+    assert compare_array(True, True, Tol(0.0, 0.0)).passed
+    assert compare_array(np.bool_(False), False, Tol(0.0, 0.0)).passed
+    wrong = compare_array(False, True, Tol(0.0, 0.0))
+    assert not wrong.passed and wrong.problem == "the verdict is the other one"
+    assert (wrong.got, wrong.expected, wrong.tolerance) == ("False", "True", "exactly")
+    assert compare_array(1.0, True, Tol()).problem == "expected True or False; got float"
+    assert close(True, True, Tol()) and not close(1.0, True, Tol()) and not close(True, 1.0, Tol())
+
+
+def test_stored_values_drop_rounding_residue_but_keep_small_answers():
+    assert rounded([1.0, 1.3877787807814457e-17, -0.00296296296296296]).tolist() == [
+        1.0,
+        0.0,
+        -0.00296296296296,
+    ]
+    assert rounded(True) is True and rounded(2.5e-17) == 2.5e-17  # a number is its own scale

@@ -144,6 +144,13 @@ def test_a_question_without_its_self_check_is_refused():
         exercise_notebook(nb, SOLUTIONS[0].name)
 
 
+def _stored(got, want) -> bool:
+    """A stored value is the reference's to 12 digits; entries below 1e-12 of the largest are
+    stored as 0 (rounding residue)."""
+    residue = 1e-12 * float(np.max(np.abs(want))) if np.size(want) else 0.0
+    return bool(np.allclose(decode(got), want, rtol=1e-11, atol=max(residue, 1e-300)))
+
+
 def test_public_cases_data_matches_the_reference():
     data = json.loads((ROOT / "autograder" / "data" / "public_cases.json").read_text())["questions"]
     assert set(data) == {q.qid for ex in EXERCISES.values() for q in ex.questions}
@@ -155,17 +162,14 @@ def test_public_cases_data_matches_the_reference():
                 assert [c["args"] for c in d["cases"]] == [list(c.args) for c in q.public]
                 for case, stored in zip(q.public, d["cases"]):
                     for want, got in zip(q.expected(case), stored["expected"]):
-                        np.testing.assert_allclose(decode(got), want, rtol=1e-11, atol=1e-15)
+                        assert _stored(got, want), (q.qid, case.label, decode(got), want)
                         n += 1
                 for case, stored in zip(q.public, d["cases"]):
                     wrongs = q.wrongs(case)
                     for key, versions in stored["mistakes"].items():
                         for got in versions:  # each stored version is one the reference gives
                             assert any(
-                                all(
-                                    np.allclose(decode(g), w, rtol=1e-11, atol=1e-15)
-                                    for g, w in zip(got, want)
-                                )
+                                all(_stored(g, w) for g, w in zip(got, want))
                                 for want in wrongs[key]
                             ), (q.qid, case.label, key)
             else:

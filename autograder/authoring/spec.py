@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..check.compare import Tol, fmt
+from ..check.compare import Tol, fmt, is_verdict
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 
@@ -105,7 +105,14 @@ def reference(name: str) -> Callable:
 
 def _values(value, n_outputs: int) -> list:
     values = [value] if n_outputs == 1 else list(value)
-    return [np.asarray(v, dtype=float) if np.ndim(v) else float(v) for v in values]
+    return [_value(v) for v in values]
+
+
+def _value(v):
+    """A float, a float array, or a yes/no verdict (a bool, kept as such)."""
+    if is_verdict(v):
+        return bool(v)
+    return np.asarray(v, dtype=float) if np.ndim(v) else float(v)
 
 
 @dataclass(frozen=True)
@@ -254,7 +261,18 @@ class Exercise:
 
 
 def rounded(value, digits: int = 12):
-    """``value`` rounded to ``digits`` significant digits (stable data files across BLAS builds)."""
+    """``value`` rounded to ``digits`` significant digits (stable data files across BLAS builds);
+    a yes/no verdict stays as it is.
+
+    Entries below ``10**-digits`` times the largest of the array are written as 0: they are the
+    rounding residue of values that are 0 (a solver's 1e-17 where the answer is 0), which
+    another machine computes differently.
+    """
+    if is_verdict(value):
+        return bool(value)
     arr = np.asarray(value, dtype=float)
-    out = np.array([float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]).reshape(arr.shape)
+    residue = 10.0**-digits * (float(np.max(np.abs(arr))) if arr.size else 0.0)
+    out = np.array(
+        [0.0 if abs(x) < residue else float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]
+    ).reshape(arr.shape)
     return out if arr.ndim else float(out)

@@ -22,6 +22,8 @@ class Tol:
     angle: bool = False
 
     def describe(self) -> str:
+        if not (self.rtol or self.atol or self.angle):
+            return "exactly"
         rel = f" + {self.rtol:g}*|expected|" if self.rtol else ""
         text = f"|got - expected| <= {self.atol:g}{rel}"
         return text + " (modulo 2 pi)" if self.angle else text
@@ -156,8 +158,33 @@ def _angle_error(got: np.ndarray, expected: np.ndarray) -> np.ndarray:
     return np.abs((got - expected + np.pi) % (2 * np.pi) - np.pi)
 
 
+def is_verdict(value) -> bool:
+    """Whether ``value`` is a yes/no answer (a bool), compared exactly rather than as a number."""
+    return isinstance(value, bool | np.bool_)
+
+
+def _compare_verdict(got, expected: bool, reveal: bool) -> Outcome:
+    out = Outcome(
+        passed=False,
+        got=fmt(got),
+        expected=fmt(expected) if reveal else "",
+        tolerance="exactly",
+        status="wrong",
+    )
+    if not is_verdict(got):
+        out.problem = f"expected True or False; got {describe_type(got)}"
+    elif bool(got) == expected:
+        out.passed, out.status = True, "ok"
+    else:
+        out.problem = "the verdict is the other one" if reveal else "not the expected answer"
+    return out
+
+
 def compare_array(got, expected, tol: Tol, *, reveal: bool = True) -> Outcome:
-    """Compare numeric ``got`` with ``expected`` (a float or an ndarray) within ``tol``."""
+    """Compare numeric ``got`` with ``expected`` (a float or an ndarray) within ``tol``; a
+    yes/no ``expected`` (a bool) is compared exactly."""
+    if is_verdict(expected):
+        return _compare_verdict(got, bool(expected), reveal)
     exp = np.asarray(expected, dtype=float)
     out = Outcome(
         passed=False,

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compare import Tol, as_array
+from .compare import Tol, as_array, is_verdict
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,10 @@ class Mistake:
 
 
 def close(got, expected, tol: Tol) -> bool:
-    """Whether numeric ``got`` is within ``tol`` of ``expected`` (same shape, finite)."""
+    """Whether numeric ``got`` is within ``tol`` of ``expected`` (same shape, finite); a yes/no
+    ``expected`` must be met exactly."""
+    if is_verdict(expected) or is_verdict(got):
+        return is_verdict(got) and is_verdict(expected) and bool(got) == bool(expected)
     arr, _ = as_array(got)
     if arr is None:
         return False

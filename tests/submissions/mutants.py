@@ -257,6 +257,84 @@ MISCONCEPTIONS = [
     ),
 ]
 
+EX4 = [
+    Mutant(
+        "slip-without-time-step",
+        "ex4",
+        "velocities from np.gradient without the sample times",
+        (
+            (
+                "xd, yd = np.gradient(x, t), np.gradient(y, t)",
+                "xd, yd = np.gradient(x), np.gradient(y)",
+            ),
+        ),
+        ("4.1",),
+        mistakes={"4.1": "gradient-without-t"},
+    ),
+    Mutant(
+        "slip-signed",
+        "ex4",
+        "the signed residual compared with the tolerance",
+        (
+            (
+                "return residual, bool(np.max(np.abs(residual)) <= tol)",
+                "return residual, bool(np.max(residual) <= tol)",
+            ),
+        ),
+        ("4.1",),
+        mistakes={"4.1": "slip-signed"},
+    ),
+    Mutant(
+        "hand-turn-limit-as-speed",
+        "ex4",
+        "by hand, the speed capped at omega_max itself",
+        (
+            ("min(V_A, V_MAX),  # A drives", "min(V_A, V_MAX, OMEGA_MAX),  # A drives"),
+            ("min(V_B, V_MAX, OMEGA_MAX * V_B / abs(omega_B))", "min(V_B, V_MAX, OMEGA_MAX)"),
+            ("min(V_C, V_MAX, OMEGA_MAX * V_C / abs(omega_C))", "min(V_C, V_MAX, OMEGA_MAX)"),
+        ),
+        ("4.2",),
+        mistakes={"4.2": "turn-limit-as-speed"},
+    ),
+    Mutant(
+        "rescale-speeds-up",
+        "ex4",
+        "rescale_speed without the original speed in the minimum",
+        (
+            (
+                "V_tilde = np.minimum(np.minimum(V, v_max), turning)",
+                "V_tilde = np.minimum(v_max, turning)",
+            ),
+        ),
+        ("4.3",),
+        mistakes={"4.3": "speed-up"},
+    ),
+    Mutant(
+        "rescale-omega-kept",
+        "ex4",
+        "rescale_speed returns the original turn rate",
+        (("omega_tilde = omega * V_tilde / V", "omega_tilde = omega"),),
+        ("4.3",),
+        mistakes={"4.3": "omega-not-rescaled"},
+    ),
+    Mutant(
+        "clock-integrates-speed",
+        "ex4",
+        "the clock integrates V~ ds",
+        (("pace = 1.0 / V_tilde  # [s/m]", "pace = V_tilde"),),
+        ("4.4",),
+        mistakes={"4.4": "clock-integrates-speed"},
+    ),
+    Mutant(
+        "clock-left-sum",
+        "ex4",
+        "the clock as a left Riemann sum",
+        (("steps = np.diff(s) * (pace[1:] + pace[:-1]) / 2", "steps = np.diff(s) * pace[:-1]"),),
+        ("4.4",),
+        mistakes={"4.4": "clock-left-sum"},
+    ),
+]
+
 # --- Wrong in one named way: each loses points in exactly the questions listed. -------------
 
 WRONG = [
@@ -352,6 +430,7 @@ WRONG = [
         mistakes={"3.4": "retime-multiplies"},
     ),
     *MISCONCEPTIONS,
+    *EX4,
 ]
 
 
