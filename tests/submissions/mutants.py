@@ -335,6 +335,80 @@ EX4 = [
     ),
 ]
 
+EX5 = [
+    Mutant(
+        "hand-cost-not-divided",
+        "ex5",
+        "by hand, T^p not divided by p",
+        (
+            (
+                "return math.perm(a, r) * math.perm(b, r) * T**p / p",
+                "return math.perm(a, r) * math.perm(b, r) * T**p",
+            ),
+        ),
+        ("5.1",),
+        mistakes={"5.1": "cost-not-divided"},
+    ),
+    Mutant(
+        "hand-cross-term-once",
+        "ex5",
+        "by hand, the cross term of the cost counted once",
+        (("+ 2 * c_j * c_k * q(j, k)", "+ c_j * c_k * q(j, k)"),),
+        ("5.1",),
+        mistakes={"5.1": "cross-term-once"},
+    ),
+    Mutant(
+        "cost-without-factors",
+        "ex5",
+        "cost_matrix without the falling factorials",
+        (("Q[j, k] = math.perm(j, r) * math.perm(k, r) * T**p / p", "Q[j, k] = T**p / p"),),
+        ("5.2",),
+        mistakes={"5.2": "cost-without-factors"},
+    ),
+    Mutant(
+        "constraints-global-time",
+        "ex5",
+        "constraints evaluate the segment ends at global time",
+        (
+            (
+                "    N, nc = len(durations), 2 * r\n    rows, b",
+                "    N, nc = len(durations), 2 * r\n    ends = np.cumsum(durations)\n    rows, b",
+            ),
+            ("derivative_row(nc, durations[-1], 0)", "derivative_row(nc, ends[-1], 0)"),
+            ("derivative_row(nc, durations[i - 1], k)", "derivative_row(nc, ends[i - 1], k)"),
+            ("derivative_row(nc, durations[-1], k)", "derivative_row(nc, ends[-1], k)"),
+        ),
+        ("5.3",),
+        mistakes={"5.3": "global-time"},
+    ),
+    Mutant(
+        "constraints-position-velocity-only",
+        "ex5",
+        "constraints join only position and velocity",
+        (
+            (
+                "        for k in range(r):\n            end",
+                "        for k in range(2):\n            end",
+            ),
+        ),
+        ("5.3",),
+        mistakes={"5.3": "joints-position-velocity-only"},
+    ),
+    Mutant(
+        "kkt-min-norm",
+        "ex5",
+        "the coefficients from least squares on the constraints alone",
+        (
+            (
+                "a = np.linalg.solve(K, np.concatenate([np.zeros(N * nc), b]))[: N * nc]",
+                "a = np.linalg.lstsq(A, b, rcond=None)[0]",
+            ),
+        ),
+        ("5.4",),
+        mistakes={"5.4": "min-norm-not-min-cost"},
+    ),
+]
+
 # --- Wrong in one named way: each loses points in exactly the questions listed. -------------
 
 WRONG = [
@@ -431,6 +505,7 @@ WRONG = [
     ),
     *MISCONCEPTIONS,
     *EX4,
+    *EX5,
 ]
 
 
