@@ -409,6 +409,70 @@ EX5 = [
     ),
 ]
 
+EX6 = [
+    Mutant(
+        "hand-cross-track-sign",
+        "ex6",
+        "by hand, e_y measured to the right",
+        (
+            (
+                "e_y = -np.sin(theta) * dx + np.cos(theta) * dy",
+                "e_y = np.sin(theta) * dx - np.cos(theta) * dy",
+            ),
+        ),
+        ("6.1",),
+        mistakes={"6.1": "cross-track-sign"},
+    ),
+    Mutant(
+        "law-world-frame",
+        "ex6",
+        "tracking_law with the error in the world's axes",
+        (
+            ("ahead = c * (x_r - x) + s * (y_r - y)", "ahead = x_r - x"),
+            ("left = -s * (x_r - x) + c * (y_r - y)", "left = y_r - y"),
+        ),
+        ("6.2",),
+        mistakes={"6.2": "error-in-world-frame"},
+    ),
+    Mutant(
+        "law-turn-unscaled",
+        "ex6",
+        "tracking_law's turn correction without V_r",
+        (
+            (
+                "omega = w_r + V_r * (k_y * left + k_th * np.sin(e_th))",
+                "omega = w_r + k_y * left + k_th * np.sin(e_th)",
+            ),
+        ),
+        ("6.2",),
+        mistakes={"6.2": "turn-correction-unscaled"},
+    ),
+    Mutant(
+        "replan-full-horizon",
+        "ex6",
+        "replan over the whole T",
+        (("    remaining = T - t\n    horizon", "    remaining = T\n    horizon"),),
+        ("6.3",),
+        mistakes={"6.3": "replan-full-horizon"},
+    ),
+    Mutant(
+        "replan-goal-not-ahead",
+        "ex6",
+        "replan aims at the goal itself over the minimum horizon",
+        (("ahead = V_g * (horizon - remaining)", "ahead = 0.0"),),
+        ("6.3",),
+        mistakes={"6.3": "replan-goal-not-ahead"},
+    ),
+    Mutant(
+        "loop-left-open",
+        "ex6",
+        "closed_loop replays the reference inputs",
+        (("V, omega = tracking_law(ref, poses[:, k], GAINS)", "V, omega = ref[3], ref[4]"),),
+        ("6.4",),
+        mistakes={"6.4": "loop-left-open"},
+    ),
+]
+
 # --- Wrong in one named way: each loses points in exactly the questions listed. -------------
 
 WRONG = [
@@ -506,6 +570,7 @@ WRONG = [
     *MISCONCEPTIONS,
     *EX4,
     *EX5,
+    *EX6,
 ]
 
 
