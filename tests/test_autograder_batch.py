@@ -15,8 +15,9 @@ from pathlib import Path
 import jsonschema
 import nbformat
 import pytest
-from submissions.mutants import WRONG, write
+from submissions.mutants import FILES, WRONG, write
 
+from autograder.exercises import EXERCISES
 from autograder.reporting import batch as batch_mod
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,6 +59,11 @@ def klass(tmp_path_factory):
     _copy(EXERCISE1, folder / "erin" / "ex1_cubic-copy.ipynb")
     _copy(EXERCISE1, folder / "frank" / "ex1_cubic.ipynb")
     _copy(SOLUTION1, folder / "frank" / ".ipynb_checkpoints" / "ex1_cubic-checkpoint.ipynb")
+    # One of each of the later exercises: a solution, a mistake, an untouched notebook.
+    _copy(ROOT / "solutions" / FILES["ex5"], folder / "gina" / FILES["ex5"])
+    open_loop = next(m for m in WRONG if m.name == "loop-left-open")
+    _copy(write(open_loop, tmp_path_factory.mktemp("m")), folder / "hank" / FILES["ex6"])
+    _copy(ROOT / "exercises" / FILES["ex4"], folder / "ivy" / FILES["ex4"])
     csv_path = folder.parent / "grades.csv"
     proc = grade_all(folder, csv_path, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
@@ -72,6 +78,9 @@ EXPECTED = {
     "erin/ex1_cubic-copy.ipynb": ("graded", 0.0),
     "erin/ex1_cubic.ipynb": ("graded", 10.0),
     "frank/ex1_cubic.ipynb": ("graded", 0.0),
+    "gina/ex5_min_snap_qp.ipynb": ("graded", 10.0),
+    "hank/ex6_closed_loop.ipynb": ("graded", 7.0),  # loses 6.4, the loop left open
+    "ivy/ex4_drivable.ipynb": ("graded", 0.0),
 }
 
 
@@ -84,7 +93,8 @@ def test_one_row_per_submission_with_question_scores_status_and_flags(klass):
         assert r["status"] == status
         assert total is None or float(r["total"]) == total
     head = list(rows[0])
-    qids = ["1.1", "1.2", "1.3", "2.1", "2.2", "2.3", "3.1", "3.2", "3.3", "3.4"]
+    qids = [q.qid for ex in EXERCISES.values() for q in ex.questions]  # every exercise's
+    assert qids[:4] == ["1.1", "1.2", "1.3", "2.1"] and qids[-1] == "6.4"
     assert head == ["submission", "exercise", "status", "total", "max_score", *qids] + [
         "limits",
         "flags",
@@ -99,6 +109,8 @@ def test_one_row_per_submission_with_question_scores_status_and_flags(klass):
     assert float(bob["3.4"]) < 3 and float(bob["total"]) == 7 + float(bob["3.4"])
     assert by["carol/ex2_flatness.ipynb"]["message"].startswith("the file is not valid JSON")
     assert by["dave"]["message"] == "no .ipynb notebook in this folder (found: answers.py)"
+    hank = by["hank/ex6_closed_loop.ipynb"]
+    assert (hank["exercise"], hank["6.4"], hank["6.3"], hank["3.4"]) == ("ex6", "0.0", "2.0", "")
 
 
 def test_results_json_beside_each_follows_the_schema_and_matches_the_row(klass):
@@ -125,10 +137,11 @@ def test_results_json_beside_each_follows_the_schema_and_matches_the_row(klass):
 def test_the_progress_line_counts_rates_and_time_left(klass):
     _, _, proc = klass
     lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("[")]
-    pattern = re.compile(r"^\[\s*(\d+)/7\] [\d.]+ per minute, about (\d+m\d\ds|\d+s) left")
+    n = len(EXPECTED)
+    pattern = re.compile(rf"^\[\s*(\d+)/{n}\] [\d.]+ per minute, about (\d+m\d\ds|\d+s) left")
     counts = [int(pattern.match(ln).group(1)) for ln in lines]
-    assert counts == list(range(1, 8))
-    assert "7 submissions (" in proc.stdout
+    assert counts == list(range(1, n + 1))
+    assert f"{n} submissions (" in proc.stdout
 
 
 def _mtimes(folder: Path) -> dict:
@@ -141,7 +154,7 @@ def test_a_second_run_keeps_every_finished_result(klass, tmp_path):
     again = tmp_path / "again.csv"
     proc = grade_all(folder, again, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
-    assert "7 kept from before" in proc.stderr
+    assert f"{len(EXPECTED)} kept from before" in proc.stderr
     assert _mtimes(folder) == before
     assert again.read_text() == csv_path.read_text()
 

@@ -9,6 +9,7 @@ import jsonschema
 from submissions.mutants import WRONG, write
 
 from autograder.cli import main
+from autograder.exercises import EXERCISES
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "autograder" / "data" / "gradescope_results.schema.json").read_text())
@@ -63,11 +64,12 @@ def test_when_the_grader_cannot_grade_it_exits_two_with_the_reason(tmp_path, cap
     anon.write_text(json.dumps({"cells": [], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}))
     assert main(["grade", str(anon)]) == 2
     assert "cannot tell which exercise this is" in capsys.readouterr().err
-    assert main(["grade", str(anon), "--exercise", "ex4"]) == 2
-    assert "unknown exercise 'ex4' requested" in capsys.readouterr().err
+    assert main(["grade", str(anon), "--exercise", "ex99"]) == 2
+    assert "unknown exercise 'ex99' requested" in capsys.readouterr().err
 
 
 def test_generate_check_passes_on_the_committed_tree(capsys):
     assert main(["generate", "--check"]) == 0
     out = capsys.readouterr().out
-    assert out.count("unchanged") == 4 and "differs" not in out
+    # One exercise notebook per exercise, and the public cases.
+    assert out.count("unchanged") == len(EXERCISES) + 1 and "differs" not in out

@@ -13,9 +13,10 @@ from pathlib import Path
 import jsonschema
 import nbformat
 import pytest
-from submissions.mutants import WRONG, write
+from submissions.mutants import FILES, WRONG, write
 
 from autograder.cli import main
+from autograder.exercises import EXERCISES
 from autograder.reporting.gradescope import REQUIREMENTS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -147,3 +148,17 @@ def test_when_the_grader_cannot_even_start_results_json_says_so(zip_path, tmp_pa
     data, _ = run_autograder(root, python="/bin/false")
     assert data["score"] == 0
     assert data["output"].startswith("NOT GRADED: the autograder stopped before it could write")
+
+
+@pytest.mark.parametrize("key", sorted(EXERCISES))
+def test_every_exercise_has_a_zip_that_grades_its_solution_in_full(key, tmp_path):
+    out = tmp_path / "gradescope.zip"
+    assert main(["gradescope", "--out", str(out), "--exercise", key, "--timeout", "10"]) == 0
+    with zipfile.ZipFile(out) as z:
+        assert f"autograder/exercises/{key}.py" in z.namelist()
+        assert json.loads(z.read("config.json"))["exercise"] == key
+    root = unpack(out, tmp_path)
+    (root / "submission" / FILES[key]).write_bytes((ROOT / "solutions" / FILES[key]).read_bytes())
+    data, proc = run_autograder(root)
+    assert data["score"] == 10.0 and data["extra_data"]["exercise"] == key
+    assert all(t["status"] == "passed" for t in data["tests"]), proc.stdout[-2000:]

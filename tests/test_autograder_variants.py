@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from submissions.mutants import FILES, set_student_id
 
-from autograder.authoring.spec import Exercise
+from autograder.authoring.spec import Case, Exercise
 from autograder.check import check, evaluate, variants, your_numbers
 from autograder.check.misconceptions import close
 from autograder.cli import main
-from autograder.exercises import CATALOGUE, EXERCISES, ex1, ex2, ex3
+from autograder.exercises import CATALOGUE, EXERCISES, ex1, ex2, ex3, ex6
 from autograder.reporting.report import gradescope, terminal
 from autograder.running import students
 from autograder.running.grade import grade_file
@@ -115,12 +115,21 @@ def _as_function_case(ex, n):
     if ex == "ex1":
         args = (n["x0"], n["xdot0"], n["xf"], n["xdotf"], n["T"])
         return "1.2", args, {"a_hand": lambda r: r}
+    if ex == "ex4":
+        args = (np.array(n["V"]), np.array(n["omega"]), n["V_max"], n["omega_max"])
+        return "4.3", args, {"V_tilde": lambda r: r[0], "omega_tilde": lambda r: r[1]}
+    if ex == "ex5":
+        args = (n["T"], n["r"], n["k"] + 1)
+        return "5.2", args, {"Q_jk": lambda r: r[n["j"], n["k"]]}
+    if ex == "ex6":
+        args = (np.array(n["reference"]), np.array(n["pose"]), ex6.GAINS)
+        return "6.2", args, {"commands": lambda r: np.array(r, dtype=float)}
     args = (n["start"], n["goal"], n["T"], np.array([n["t_mid"]]))
     parts = {"theta_mid": 2, "V_mid": 3, "omega_mid": 4}
     return "2.3", args, {name: (lambda r, i=i: r[i][0]) for name, i in parts.items()}
 
 
-@pytest.mark.parametrize("ex", ["ex1", "ex2"])
+@pytest.mark.parametrize("ex", ["ex1", "ex2", "ex4", "ex5", "ex6"])
 def test_a_by_hand_mistake_gives_what_the_same_mistake_gives_in_the_function_question(ex):
     """Each mistake is defined once: made in the numpy computation of the by-hand answers, it
     gives what it gives in the function question computed from the reference."""
@@ -130,13 +139,27 @@ def test_a_by_hand_mistake_gives_what_the_same_mistake_gives_in_the_function_que
         n = variants.numbers(ex, sid)
         qid, args, outputs = _as_function_case(ex, n)
         fq = EXERCISES[ex].question(qid)
+        # Without a mistake, too: the by-hand computation is the function's.
+        expected = fq.expected(_case(args))
+        result = expected[0] if len(fq.outputs) == 1 else expected  # as the function returns it
+        for name, part in outputs.items():
+            item = next(it for it in q.items if it.name == name)
+            assert close(q.right(n)[name], part(result), item.tol), sid
         for m in [m for m in q.mistakes if m in fq.mistakes]:
             for mine, theirs in zip(q.answers(n, m), fq.wrong(m, *args)):
                 for name, part in outputs.items():
                     item = next(it for it in q.items if it.name == name)
                     assert close(mine[name], part(theirs), item.tol), (sid, m.key, name)
             compared.add(m.key)
-    assert len(compared) >= 4
+    shared = {m.key for m in q.mistakes if m in EXERCISES[ex].question(qid).mistakes}
+    assert compared == shared and len(shared) >= 2
+
+
+def _case(args):
+    """A case with these arguments (arrays passed as arrays)."""
+    plain = tuple(a.tolist() if isinstance(a, np.ndarray) else a for a in args)
+    arrays = tuple(i for i, a in enumerate(args) if isinstance(a, np.ndarray))
+    return Case("by hand", plain, arrays)
 
 
 @pytest.mark.parametrize("ex", KEYS)

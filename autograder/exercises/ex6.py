@@ -394,7 +394,8 @@ def _replan_picture(case, got, expected):
 
 # The closed loop. The grader's reference runs every seed at once with the reference pieces
 # (trajgen's plan, reference_at, tracking_law, unicycle_step and Disturbance);
-# tests/test_autograder_exercises_4_6.py checks it is simulate_unicycle with TrackingController.
+# tests/test_autograder_exercise_computations.py checks it is simulate_unicycle with
+# TrackingController.
 
 
 @cache
