@@ -329,6 +329,18 @@ def test_a_cell_over_its_time_is_interrupted_and_the_next_runs():
     assert ex.runs[1].status == "ok" and ex.runs[1].stdout.strip() == "1"
 
 
+def test_exit_in_a_cell_is_charged_to_that_cell_not_to_the_next():
+    """IPython's exit() stops the kernel a moment after its cell: the cell is the one left
+    out of the re-run, and what comes after it runs."""
+    ex = run(["x = 1", "exit()", "import time\ntime.sleep(0.5)\nprint(x + 1)"])
+    assert [r.status for r in ex.runs] == ["ok", "died", "ok"]
+    assert ex.runs[1].cause == "it called exit(), which stops the kernel"
+    assert ex.runs[2].stdout.strip() == "2"
+    assert run(["exit(keep_kernel=True)", "print('still here')"]).runs[1].stdout.strip() == (
+        "still here"
+    )
+
+
 def test_the_notebook_time_stops_the_kernel_and_leaves_the_rest_unrun():
     ex = run(["import time\ntime.sleep(60)", "x = 1"], cell=30, notebook=3)
     first, second = ex.runs

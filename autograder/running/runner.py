@@ -179,6 +179,12 @@ def _limit_of(run: CellRun) -> str:
     return ""
 
 
+def _asked_to_exit(reply: dict) -> bool:
+    """Whether a cell's execute reply carries IPython's request to stop the kernel."""
+    payload = reply.get("content", {}).get("payload", [])
+    return any(p.get("source") == "ask_exit" and not p.get("keepkernel") for p in payload)
+
+
 class _Pass:
     """One kernel, the cells in order, until the end or until the kernel is lost."""
 
@@ -335,6 +341,12 @@ class _Pass:
                     return runs, i, False
                 run = self._record(i, sinks[i], time.monotonic() - t0)
                 run.limit = _limit_of(run)
+                if _asked_to_exit(self.replies.get(i, {})):
+                    # exit() or quit(): the kernel stops a moment later, under whichever cell
+                    # comes next. Charge this one, so that a re-run leaves it out.
+                    run.status, run.cause = "died", "it called exit(), which stops the kernel"
+                    runs.append(run)
+                    return runs, i, False
                 if watchdog.tripped:  # the reply came, but the kernel is gone
                     run.status, run.limit = "died", watchdog.tripped
                     run.limit_detail = watchdog.detail
