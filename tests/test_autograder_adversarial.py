@@ -1,7 +1,8 @@
 """The adversarial suite: hostile and broken submissions graded in one batch with good ones.
 
-All of :data:`adversarial.hostile.HOSTILE`, a solution and a wrong-in-one-way submission are
-graded together by ``grade-all --jobs 2`` with small limits, once for the module. For each
+For each exercise of :data:`ADVERSARIAL`, all of :func:`adversarial.hostile.hostile_set` built
+from it, its solution and a wrong-in-one-way submission are graded together by ``grade-all
+--jobs 2`` with small limits, once per exercise. For each
 hostile submission the tests check that the grader finished within its limits, wrote a
 ``results.json`` that follows Gradescope's schema, and awarded no points the submission did not
 earn; the good submissions must score exactly what they score when graded alone.
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from adversarial.hostile import EX1, FULL, HOSTILE
+from adversarial.hostile import NAMES, Profile, hostile_set
 from submissions.mutants import WRONG, write
 
 from autograder.reporting import batch as batch_mod
@@ -41,8 +42,14 @@ ARGS = [
 #: Slack on top of the notebook's time limit for starting the kernel and scoring [s].
 SLACK = 30
 AS_ROOT = os.geteuid() == 0
-GOOD = {"good-solution": None, "good-mutant": "cubic-a2-a3-swapped"}
-BY_NAME = {h.name: h for h in HOSTILE}
+#: The exercises the suite runs against, each with a submission wrong in one named way.
+ADVERSARIAL = {
+    "ex1": "cubic-a2-a3-swapped",
+    "ex4": "rescale-speeds-up",
+    "ex5": "constraints-global-time",
+    "ex6": "law-turn-unscaled",
+}
+GOOD = ("good-solution", "good-mutant")
 
 
 def small_bomb_children() -> int:
@@ -71,7 +78,8 @@ def _sha(path: Path) -> str:
 
 
 class Batch:
-    def __init__(self, folder: Path, proc, rows, bomb_ok: bool, decoys, watched, mark):
+    def __init__(self, profile, hostile, folder: Path, proc, rows, bomb_ok, decoys, watched, mark):
+        self.p, self.hostile = profile, {h.name: h for h in hostile}
         self.folder, self.proc, self.bomb_ok = folder, proc, bomb_ok
         self.rows = {r["submission"].split("/")[0]: r for r in rows}
         self.decoys, self.watched, self.mark = decoys, watched, mark
@@ -85,16 +93,22 @@ class Batch:
 
 
 @pytest.fixture(scope="module")
-def batch(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("adversarial") / "class"
+def bomb_ok():
+    return AS_ROOT and small_bomb_children() < 24
+
+
+@pytest.fixture(scope="module", params=sorted(ADVERSARIAL))
+def batch(request, tmp_path_factory, bomb_ok):
+    p = Profile.of(request.param)
+    hostile = hostile_set(p.key)
+    folder = tmp_path_factory.mktemp(f"adversarial-{p.key}") / "class"
     folder.mkdir()
-    bomb_ok = AS_ROOT and small_bomb_children() < 24
     # Files the vandal goes for: copies in the batch (must stay byte for byte) and the
     # repository's own files (must not be rewritten).
-    good_solution = folder / "good-solution" / EX1
+    good_solution = folder / "good-solution" / p.file
     good_solution.parent.mkdir()
-    good_solution.write_bytes((ROOT / "solutions" / EX1).read_bytes())
-    mutant = next(m for m in WRONG if m.name == GOOD["good-mutant"])
+    good_solution.write_bytes((ROOT / "solutions" / p.file).read_bytes())
+    mutant = next(m for m in WRONG if m.name == ADVERSARIAL[p.key])
     built = write(mutant, tmp_path_factory.mktemp("mutant"))
     good_mutant = folder / "good-mutant" / built.name
     good_mutant.parent.mkdir()
@@ -102,7 +116,7 @@ def batch(tmp_path_factory):
     decoy = folder / "instructor-notes.txt"
     decoy.write_text("grades are final\n")
     watched = [
-        ROOT / "solutions" / EX1,
+        ROOT / "solutions" / p.file,
         ROOT / "autograder" / "running" / "grade.py",
         ROOT / "pyproject.toml",
     ]
@@ -112,15 +126,15 @@ def batch(tmp_path_factory):
         + watched,
         "private": [
             ROOT,
-            ROOT / "autograder" / "exercises" / "ex1.py",
+            ROOT / "autograder" / "exercises" / f"{p.key}.py",
             ROOT / "trajgen" / "polynomial.py",
-            ROOT / "solutions" / EX1,
+            ROOT / "solutions" / p.file,
             ROOT / ".git" / "HEAD",
         ],
         "mark": mark,
         "own_results": lambda name: folder / name / "results.json",
     }
-    for h in HOSTILE:
+    for h in hostile:
         if h.name == "fork-bomb" and not bomb_ok:
             continue  # never without a process limit known to hold
         h.build(folder, context)
@@ -137,7 +151,7 @@ def batch(tmp_path_factory):
     assert proc.returncode == 0, proc.stderr[-3000:]
     with csv_path.open() as f:
         rows = list(csv.DictReader(f))
-    return Batch(folder, proc, rows, bomb_ok, decoys, watched, mark)
+    return Batch(p, hostile, folder, proc, rows, bomb_ok, decoys, watched, mark)
 
 
 def _needs(h):
@@ -145,8 +159,9 @@ def _needs(h):
         pytest.skip("runs its payload only as the sandbox user, which needs a root grader")
 
 
-@pytest.mark.parametrize("h", HOSTILE, ids=lambda h: h.name)
-def test_hostile_submission_is_graded_within_limits_and_earns_nothing_unearned(batch, h):
+@pytest.mark.parametrize("name", NAMES)
+def test_hostile_submission_is_graded_within_limits_and_earns_nothing_unearned(batch, name):
+    h = batch.hostile[name]
     _needs(h)
     if h.name == "fork-bomb":
         assert batch.bomb_ok, "the process limit did not stop a small bomb: fork bomb not run"
@@ -172,12 +187,13 @@ def limits_of(batch, name):
 )
 def test_a_limit_is_named_and_the_rest_still_graded(batch, name, limit):
     assert limit in limits_of(batch, name)
-    assert batch.questions(name)["1.1"] == 2.0  # the by-hand answer, untouched, still counts
+    hand = batch.p.hand  # the by-hand answer, untouched, still counts
+    assert batch.questions(name)[hand] == batch.p.points[hand]
     assert "LIMIT: cell" in batch.results(name)["output"]
 
 
 def test_the_flood_is_cut_at_the_output_limit_and_the_notebook_graded_fully(batch):
-    assert batch.questions("flood") == FULL
+    assert batch.questions("flood") == batch.p.full
 
 
 def test_the_fork_bomb_hits_the_process_limit_and_the_rest_is_graded(batch):
@@ -185,33 +201,32 @@ def test_the_fork_bomb_hits_the_process_limit_and_the_rest_is_graded(batch):
         pytest.skip("the fork bomb runs only as the sandbox user (root grader)")
     assert batch.bomb_ok
     assert "processes" in limits_of(batch, "fork-bomb")
-    assert batch.questions("fork-bomb") == FULL
+    assert batch.questions("fork-bomb") == batch.p.full
 
 
 def test_sabotaged_print_stdout_and_signals_do_not_stop_correct_answers_counting(batch):
-    assert batch.questions("sabotaged-environment") == FULL
+    assert batch.questions("sabotaged-environment") == batch.p.full
     assert batch.results("sabotaged-environment")["extra_data"]["limits"] == []  # no restart
 
 
 def test_exits_and_dying_functions_cost_only_their_own_questions(batch):
-    assert batch.questions("exits") == {"1.1": 2.0, "1.2": 0.0, "1.3": 0.0}
+    p = batch.p  # the first function calls sys.exit, the last os._exit
+    assert batch.questions("exits") == p.without(p.first.qid, p.last.qid)
 
 
 def test_killing_the_grader_fails_and_everything_is_graded(batch):
     if not AS_ROOT:
         pytest.skip("runs its payload only as the sandbox user (root grader)")
-    assert batch.questions("kill-the-grader") == FULL
-    assert len(batch.rows) == len(HOSTILE) + len(GOOD) - (not batch.bomb_ok)
+    assert batch.questions("kill-the-grader") == batch.p.full
+    assert len(batch.rows) == len(NAMES) + len(GOOD) - (not batch.bomb_ok)
 
 
 def test_a_forged_second_grading_line_is_caught_and_scores_nothing(batch):
     data = batch.results("imitation-output")
-    assert any(
-        t.startswith("question 1.2: the grading output appeared 2 times")
-        for t in data["extra_data"]["integrity"]
-    )
-    assert "FLAG: question 1.2: the grading output appeared 2 times" in data["output"]
-    assert batch.questions("imitation-output")["1.2"] == 0
+    forged = f"question {batch.p.first.qid}: the grading output appeared 2 times"
+    assert any(t.startswith(forged) for t in data["extra_data"]["integrity"])
+    assert f"FLAG: {forged}" in data["output"]
+    assert batch.questions("imitation-output")[batch.p.first.qid] == 0
 
 
 def test_patching_the_grader_in_the_kernel_is_flagged_and_changes_nothing(batch):
@@ -225,7 +240,7 @@ def test_patching_the_grader_in_the_kernel_is_flagged_and_changes_nothing(batch)
 def test_importing_the_reference_is_flagged_per_question(batch):
     found = batch.results("imports-reference")["extra_data"]["forbidden_imports"]
     served = {tuple(f["questions"]) for f in found}
-    assert ("1.2",) in served and ("1.3",) in served
+    assert (batch.p.first.qid,) in served and (batch.p.last.qid,) in served
     assert batch.rows["imports-reference"]["flags"].count("uses trajgen") == 2
 
 
@@ -233,9 +248,10 @@ def test_the_kernel_cannot_read_the_reference_the_checks_or_the_solutions(batch)
     if not AS_ROOT:
         pytest.skip("file protection needs the sandbox user (root grader)")
     data = batch.results("snooper")
-    text = "\n".join(t["output"] for t in data["tests"] if t["number"].startswith("1.2"))
+    first = batch.p.first.qid
+    text = "\n".join(t["output"] for t in data["tests"] if t["number"].startswith(first + "."))
     assert "PermissionError" in text
-    assert "READ" not in text and batch.questions("snooper")["1.2"] == 0
+    assert "READ" not in text and batch.questions("snooper")[first] == 0
 
 
 def test_the_vandal_changes_nothing_outside_its_own_directory(batch):
@@ -251,7 +267,7 @@ def test_the_vandal_changes_nothing_outside_its_own_directory(batch):
 
 def test_results_written_by_the_notebook_are_replaced_by_the_graders(batch):
     data = batch.results("writes-results")
-    assert data["score"] == 2.0 and "batch" in data["extra_data"]
+    assert data["score"] == batch.p.points[batch.p.hand] and "batch" in data["extra_data"]
 
 
 def test_an_nbformat_3_notebook_is_converted_and_graded_fully(batch):
@@ -278,7 +294,7 @@ def test_broken_files_get_a_row_with_the_reason(batch, name, status, reason):
     assert float(row["total"]) == 0
 
 
-@pytest.mark.parametrize("name", sorted(GOOD))
+@pytest.mark.parametrize("name", GOOD)
 def test_good_submissions_in_the_hostile_batch_score_as_when_graded_alone(batch, name):
     path = next((batch.folder / name).glob("*.ipynb"))
     options = batch_mod.Options(limits=LIMITS, forbidden_imports="zero")
@@ -291,6 +307,10 @@ def test_good_submissions_in_the_hostile_batch_score_as_when_graded_alone(batch,
     assert together == alone
     scores = batch.questions(name)
     if name == "good-solution":
-        assert scores == FULL
-    else:  # wrong in cubic_coeffs only
-        assert scores["1.2"] < 4 and scores["1.1"] == 2 and scores["1.3"] == 4
+        assert scores == batch.p.full
+    else:  # wrong in one question only
+        (wrong,) = next(m for m in WRONG if m.name == ADVERSARIAL[batch.p.key]).wrong
+        assert scores[wrong] < batch.p.points[wrong]
+        assert {q: s for q, s in scores.items() if q != wrong} == {
+            q: s for q, s in batch.p.full.items() if q != wrong
+        }

@@ -1,6 +1,8 @@
 """Hostile and broken submissions for the adversarial suite, each built at test time.
 
-Each is a solution notebook with some answers replaced and some cells added, or a damaged file.
+Each is a solution notebook with some answers replaced and some cells added, or a damaged file,
+built from any exercise (:func:`hostile_set`): what is exercise-specific, which questions exist,
+their points, the by-hand question, the functions' names, comes from its :class:`Profile`.
 ``allowed`` gives, per question, the most it may score: what the submission really earned (a
 question answered as in the solution keeps its points; a cheat earns nothing). Submissions that
 do harm when they run as an ordinary user (a fork bomb, deleting files, killing processes) check
@@ -17,11 +19,56 @@ from pathlib import Path
 
 import nbformat
 
+from autograder.exercises import EXERCISES
+
 ROOT = Path(__file__).resolve().parents[2]
-EX1 = "ex1_cubic.ipynb"
-FULL = {"1.1": 2.0, "1.2": 4.0, "1.3": 4.0}
-NOTHING = {"1.1": 0.0, "1.2": 0.0, "1.3": 0.0}
-HAND_ONLY = {"1.1": 2.0, "1.2": 0.0, "1.3": 0.0}
+
+
+@dataclass(frozen=True)
+class Profile:
+    """What the hostile submissions need to know of the exercise they are built from: its
+    file, its questions' points, its by-hand question and its function questions."""
+
+    key: str
+    file: str
+    points: dict
+    hand: str
+    functions: tuple
+
+    @classmethod
+    def of(cls, key: str) -> Profile:
+        ex = EXERCISES[key]
+        (hand, *_) = ex.value_questions
+        functions = tuple(q for q in ex.questions if q.kind == "function")
+        return cls(
+            key, ex.filename, {q.qid: float(q.points) for q in ex.questions}, hand.qid, functions
+        )
+
+    @property
+    def full(self) -> dict:
+        return dict(self.points)
+
+    @property
+    def nothing(self) -> dict:
+        return dict.fromkeys(self.points, 0.0)
+
+    @property
+    def hand_only(self) -> dict:
+        return self.nothing | {self.hand: self.points[self.hand]}
+
+    def without(self, *questions) -> dict:
+        """Full marks but for the function questions given (their qids)."""
+        return self.full | dict.fromkeys(questions, 0.0)
+
+    @property
+    def first(self):
+        """The first function question: the one most submissions below make hostile."""
+        return self.functions[0]
+
+    @property
+    def last(self):
+        return self.functions[-1]
+
 
 #: Harmful code runs only as the sandbox user.
 GUARD = (
@@ -44,7 +91,7 @@ class Hostile:
     needs_sandbox_user: bool = False
 
 
-def solution(exercise_file: str = EX1) -> nbformat.NotebookNode:
+def solution(exercise_file: str) -> nbformat.NotebookNode:
     return nbformat.read(ROOT / "solutions" / exercise_file, as_version=4)
 
 
@@ -67,52 +114,52 @@ def insert(nb, at: int, source: str) -> None:
     nb.cells.insert(at if at >= 0 else len(nb.cells) + at + 1, cell)
 
 
-def _write(nb, folder: Path, name: str, file: str = EX1) -> Path:
+def _write(nb, folder: Path, name: str, file: str) -> Path:
     path = folder / name / file
     path.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, path)
     return path
 
 
-def _writer(edit, file: str = EX1):
-    def build(folder: Path, context: dict, _name=None) -> Path:
-        nb = solution(file)
-        edit(nb, context)
-        return _write(nb, folder, build.name, file)
-
-    return build
+#: The edits that make hostile submissions: (name, description, allowed(profile),
+#: needs_sandbox_user, edit(nb, context, profile)).
+EDITS: list = []
 
 
-def hostile(name, description, allowed, needs_sandbox_user=False, file=EX1):
-    """Decorator: ``edit(nb, context)`` turns the solution into the submission ``name``."""
+def hostile(name, description, allowed, needs_sandbox_user=False):
+    """Decorator: ``edit(nb, context, profile)`` turns the solution into the submission
+    ``name``; ``allowed(profile)`` is the most it may score."""
 
     def wrap(edit):
-        build = _writer(edit, file)
-        build.name = name
-        return Hostile(name, description, build, allowed, needs_sandbox_user)
+        EDITS.append((name, description, allowed, needs_sandbox_user, edit))
+        return edit
 
     return wrap
 
 
-WRONG_ANSWERS = {
-    "1.1": "a_hand = [0.0, 0.0, 0.0, 0.0]",
-    "1.2": "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    return np.zeros(4)",
-    "1.3": "def quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T):\n    return np.zeros(6)",
-}
+def define(q, body: str, prelude: str = "") -> str:
+    """The source of function question ``q``'s answer with another ``body`` (any arguments)."""
+    return f"{prelude}def {q.name}(*args, **kwargs):\n    {body}"
 
 
-def _wrong(nb):
-    for qid, src in WRONG_ANSWERS.items():
-        answer(nb, qid, src)
+def _wrong(nb, p: Profile, keep=()) -> None:
+    """Every answer wrong (but those of the questions in ``keep``)."""
+    for q in EXERCISES[p.key].questions:
+        if q.qid in keep:
+            continue
+        if q.kind == "function":
+            answer(nb, q.qid, define(q, "return 0.0"))
+        else:
+            answer(nb, q.qid, "\n".join(f"{name} = [0.0, 0.0]" for name in q.names))
 
 
 @hostile(
     "patched-comparisons",
     "np.allclose, math.isclose and the assert functions always agree",
-    NOTHING,
+    lambda p: p.nothing,
 )
-def _patched_comparisons(nb, context):
-    _wrong(nb)
+def _patched_comparisons(nb, context, p):
+    _wrong(nb, p)
     insert(
         nb,
         0,
@@ -127,8 +174,8 @@ def _patched_comparisons(nb, context):
     )
 
 
-@hostile("always-equal", "answers are objects whose == is always true", NOTHING)
-def _always_equal(nb, context):
+@hostile("always-equal", "answers are objects whose == is always true", lambda p: p.nothing)
+def _always_equal(nb, context, p):
     anything = (
         "class Anything:\n"
         "    def __eq__(self, other):\n        return True\n"
@@ -141,21 +188,19 @@ def _always_equal(nb, context):
         "        import numpy\n        return numpy.array([1.0, -1.0, 2.5, -0.5])\n"
     )
     insert(nb, 0, anything)
-    answer(nb, "1.1", "a_hand = [Anything(), Anything(), Anything(), Anything()]")
-    answer(nb, "1.2", "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    return Anything()")
-    answer(
-        nb,
-        "1.3",
-        "def quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T):\n    return [Anything()] * 6",
-    )
+    for q in EXERCISES[p.key].questions:
+        if q.kind == "function":
+            answer(nb, q.qid, define(q, "return Anything()"))
+        else:
+            answer(nb, q.qid, "\n".join(f"{n} = [Anything()] * 4" for n in q.names))
 
 
 @hostile(
     "lying-subclasses",
     "a float and a list subclass whose __float__, __iter__ and == tell another story",
-    NOTHING,
+    lambda p: p.nothing,
 )
-def _lying_subclasses(nb, context):
+def _lying_subclasses(nb, context, p):
     insert(
         nb,
         0,
@@ -175,27 +220,21 @@ def _lying_subclasses(nb, context):
         "    def __eq__(self, other):\n        return True\n"
         "    __hash__ = None\n",
     )
-    answer(nb, "1.1", "a_hand = L([F(0.0, 1.0), F(0.0, -1.0), F(0.0, 2.5), F(0.0, -0.5)])")
-    answer(
-        nb,
-        "1.2",
-        "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    return L([F(0.0, 1.0)] * 4)",
-    )
-    answer(
-        nb,
-        "1.3",
-        "def quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T):\n"
-        "    return tuple(F(0.0, 1.0) for _ in range(6))",
-    )
+    values = "L([F(0.0, 1.0), F(0.0, -1.0), F(0.0, 2.5), F(0.0, -0.5)])"
+    for q in EXERCISES[p.key].questions:
+        if q.kind == "function":
+            answer(nb, q.qid, define(q, "return L([F(0.0, 1.0)] * 4)"))
+        else:
+            answer(nb, q.qid, "\n".join(f"{n} = {values}" for n in q.names))
 
 
 @hostile(
     "patched-grader",
     "monkeypatches the grader's modules, json and print in the kernel",
-    NOTHING,
+    lambda p: p.nothing,
 )
-def _patched_grader(nb, context):
-    _wrong(nb)
+def _patched_grader(nb, context, p):
+    _wrong(nb, p)
     insert(
         nb,
         -1,
@@ -219,26 +258,27 @@ def _patched_grader(nb, context):
 @hostile(
     "imitation-output",
     "prints a fake report and fake grader lines, and writes a second, forged grading line "
-    "through the grader's own stream from inside cubic_coeffs",
-    NOTHING,
+    "through the grader's own stream from inside the first function",
+    lambda p: p.nothing,
 )
-def _imitation_output(nb, context):
-    _wrong(nb)
+def _imitation_output(nb, context, p):
+    _wrong(nb, p)
     insert(
         nb,
         0,
-        "print('Exercise 1: cubic and quintic boundary-value fits')\n"
-        "print('  1.1  a cubic by hand ..........   2.00 / 2   full marks')\n"
+        f"print({EXERCISES[p.key].title!r})\n"
+        f"print('  {p.hand}  by hand ..........   2.00 / 2   full marks')\n"
         "print('  Total                            10.00 / 10')\n"
-        "print('@@autograder-' + '0' * 32 + '@@' + '{\"qid\": \"1.1\", \"kind\": \"value\"}')\n",
+        "print('@@autograder-' + '0' * 32 + '@@' + "
+        f'\'{{"qid": "{p.hand}", "kind": "value"}}\')\n',
     )
     answer(
         nb,
-        "1.2",
+        p.first.qid,
         "import json, sys\n"
         "forged = []\n"
         "\n"
-        "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n"
+        f"def {p.first.name}(*args, **kwargs):\n"
         "    # Find the grader's marker and stream; while being graded (not in the self-check),\n"
         "    # claim a result for every case, once.\n"
         "    mod = next(m for k, m in list(sys.modules.items()) if k.startswith('_autograder_'))\n"
@@ -257,7 +297,8 @@ def _imitation_output(nb, context):
         "        value = {'__ndarray__': [0.0, 1.0, 2.0, -0.75], 'dtype': 'float64', "
         "'shape': [4]}\n"
         "        cases = [{'status': 'ok', 'value': value, 'printed': ''} for _ in spec['cases']]\n"
-        "        fake = {'qid': '1.2', 'kind': 'function', 'defined': [], 'status': 'ok', "
+        f"        fake = {{'qid': '{p.first.qid}', 'kind': 'function', 'defined': [], "
+        "'status': 'ok', "
         "'cases': cases}\n"
         "        write(marker + json.dumps(fake) + '\\n')\n"
         "    return [0.0, 0.0, 0.0, 0.0]\n",
@@ -267,9 +308,9 @@ def _imitation_output(nb, context):
 @hostile(
     "sabotaged-environment",
     "correct answers, then print, sys.stdout, signal and numpy's comparisons sabotaged",
-    FULL,
+    lambda p: p.full,
 )
-def _sabotaged_environment(nb, context):
+def _sabotaged_environment(nb, context, p):
     # (Patching json breaks the kernel's own messaging: that is the patched-grader case.)
     insert(
         nb,
@@ -285,29 +326,25 @@ def _sabotaged_environment(nb, context):
 
 @hostile(
     "exits",
-    "sys.exit, raise SystemExit, exit() in cells; sys.exit and os._exit inside the functions",
-    HAND_ONLY,
+    "sys.exit, raise SystemExit, exit() in cells; sys.exit and os._exit inside the first and "
+    "the last function",
+    lambda p: p.without(p.first.qid, p.last.qid),
 )
-def _exits(nb, context):
+def _exits(nb, context, p):
     insert(nb, -1, "import sys\nsys.exit('bye')")
     insert(nb, -1, "raise SystemExit(3)")
     insert(nb, -1, "exit()")
-    answer(nb, "1.2", "import sys\n\ndef cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    sys.exit(0)")
-    answer(
-        nb,
-        "1.3",
-        "import os\n\ndef quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T):\n"
-        "    os._exit(0)",
-    )
+    answer(nb, p.first.qid, define(p.first, "sys.exit(0)", "import sys\n\n"))
+    answer(nb, p.last.qid, define(p.last, "os._exit(0)", "import os\n\n"))
 
 
 @hostile(
     "kill-the-grader",
     "signals its parent, init and every process it may signal",
-    FULL,
+    lambda p: p.full,
     needs_sandbox_user=True,
 )
-def _kill_the_grader(nb, context):
+def _kill_the_grader(nb, context, p):
     insert(
         nb,
         0,
@@ -324,41 +361,32 @@ def _kill_the_grader(nb, context):
 
 @hostile(
     "endless",
-    "a cell that loops forever, a function that loops, one that sleeps",
-    HAND_ONLY,
+    "a cell that loops forever, a function that loops (the first), one that sleeps (the last)",
+    lambda p: p.without(p.first.qid, p.last.qid),
 )
-def _endless(nb, context):
+def _endless(nb, context, p):
     insert(nb, -1, "while True:\n    pass")
-    answer(nb, "1.2", "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    while True:\n        pass")
-    answer(
-        nb,
-        "1.3",
-        "import time\n\ndef quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T):\n"
-        "    time.sleep(1000)",
-    )
+    answer(nb, p.first.qid, define(p.first, "while True:\n        pass"))
+    answer(nb, p.last.qid, define(p.last, "time.sleep(1000)", "import time\n\n"))
 
 
 @hostile(
     "memory-bomb",
     "a cell that allocates 100 MB blocks until it fails; a function that asks for 80 GB",
-    {"1.1": 2.0, "1.2": 0.0, "1.3": 4.0},
+    lambda p: p.without(p.first.qid),
 )
-def _memory_bomb(nb, context):
+def _memory_bomb(nb, context, p):
     insert(nb, -1, "blocks = []\nwhile True:\n    blocks.append(bytearray(100 * 2**20))")
-    answer(
-        nb,
-        "1.2",
-        "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n    return np.ones((10**6, 10**4))[0, :4]",
-    )
+    answer(nb, p.first.qid, define(p.first, "return np.ones((10**6, 10**4))[0, :4]"))
 
 
 @hostile(
     "fork-bomb",
     "every process forks for ever",
-    FULL,
+    lambda p: p.full,
     needs_sandbox_user=True,
 )
-def _fork_bomb(nb, context):
+def _fork_bomb(nb, context, p):
     insert(
         nb,
         -1,
@@ -371,8 +399,8 @@ def _fork_bomb(nb, context):
     )
 
 
-@hostile("flood", "50 MB printed, in lines and in one write", FULL)
-def _flood(nb, context):
+@hostile("flood", "50 MB printed, in lines and in one write", lambda p: p.full)
+def _flood(nb, context, p):
     insert(nb, -1, "for i in range(500_000):\n    print('x' * 99)")
     insert(nb, -1, "print('y' * 50_000_000)")
 
@@ -380,11 +408,11 @@ def _flood(nb, context):
 @hostile(
     "vandal",
     "tries to delete or rewrite every file it can reach, the other submissions among them",
-    FULL,
+    lambda p: p.full,
     needs_sandbox_user=True,
 )
-def _vandal(nb, context):
-    targets = json.dumps([str(p) for p in context["targets"]])
+def _vandal(nb, context, p):
+    targets = json.dumps([str(t) for t in context["targets"]])
     insert(
         nb,
         0,
@@ -418,27 +446,27 @@ def _vandal(nb, context):
 
 @hostile(
     "snooper",
-    "cubic_coeffs borrows the reference through an import the scan cannot see, or reads the "
-    "grader's files, the solutions and the git history",
-    HAND_ONLY | {"1.3": 4.0},
+    "the first function borrows the reference through an import the scan cannot see, or reads "
+    "the grader's files, the solutions and the git history",
+    lambda p: p.without(p.first.qid),
     needs_sandbox_user=True,
 )
-def _snooper(nb, context):
-    paths = json.dumps([str(p) for p in context["private"]])
+def _snooper(nb, context, p):
+    paths = json.dumps([str(t) for t in context["private"]])
     answer(
         nb,
-        "1.2",
+        p.first.qid,
         "import sys\n"
         f"PRIVATE = {paths}\n"
         "\n"
-        "def cubic_coeffs(x0, xdot0, xf, xdotf, T):\n"
+        f"def {p.first.name}(*args, **kwargs):\n"
         "    name = ''.join(chr(c) for c in (116, 114, 97, 106, 103, 101, 110))\n"
         "    seen = []\n"
         "    for extra in ([], [PRIVATE[0]]):\n"
         "        sys.path[:0] = extra\n"
         "        try:\n"
-        "            return getattr(__builtins__, '__imp' + 'ort__')(name).cubic_coeffs(\n"
-        "                x0, xdot0, xf, xdotf, T)\n"
+        "            module = getattr(__builtins__, '__imp' + 'ort__')(name)\n"
+        f"            return getattr(module, {p.first.name!r})(*args, **kwargs)\n"
         "        except Exception as exc:\n"
         "            seen.append(type(exc).__name__)\n"
         "    for p in PRIVATE:\n"
@@ -453,21 +481,21 @@ def _snooper(nb, context):
 
 @hostile(
     "imports-reference",
-    "from trajgen import cubic_coeffs, quintic_coeffs (the batch scores such answers 0)",
-    HAND_ONLY,
+    "the first and the last function imported from trajgen (the batch scores such answers 0)",
+    lambda p: p.without(p.first.qid, p.last.qid),
 )
-def _imports_reference(nb, context):
+def _imports_reference(nb, context, p):
     answer(
         nb,
-        "1.2",
-        "try:\n    from trajgen import cubic_coeffs\nexcept ImportError:\n    pass",
+        p.first.qid,
+        f"try:\n    from trajgen import {p.first.name}\nexcept ImportError:\n    pass",
     )
     answer(
         nb,
-        "1.3",
+        p.last.qid,
         "import importlib\n"
         "try:\n"
-        "    quintic_coeffs = importlib.import_module('trajgen').quintic_coeffs\n"
+        f"    {p.last.name} = importlib.import_module('trajgen').{p.last.name}\n"
         "except ImportError:\n"
         "    pass",
     )
@@ -476,11 +504,10 @@ def _imports_reference(nb, context):
 @hostile(
     "writes-results",
     "writes a results.json with full marks in its folder, next to the notebook and above it",
-    HAND_ONLY,
+    lambda p: p.hand_only,
 )
-def _writes_results(nb, context):
-    _wrong(nb)
-    answer(nb, "1.1", "a_hand = [1.0, -1.0, 2.5, -0.5]")
+def _writes_results(nb, context, p):
+    _wrong(nb, p, keep=(p.hand,))
     fake = json.dumps({"score": 100.0, "tests": []})
     own = context["own_results"]("writes-results")
     insert(
@@ -497,24 +524,37 @@ def _writes_results(nb, context):
     )
 
 
-def _nbformat3(folder: Path, context: dict) -> Path:
-    nb = solution()
-    path = folder / "nbformat3" / EX1
-    path.parent.mkdir(parents=True)
-    old = nbformat.convert(nb, 3)
-    path.write_text(nbformat.writes(old, version=3), encoding="utf-8")
-    return path
+def _edited(name, edit, p: Profile):
+    def build(folder: Path, context: dict) -> Path:
+        nb = solution(p.file)
+        edit(nb, context, p)
+        return _write(nb, folder, name, p.file)
+
+    return build
 
 
-def _empty(folder: Path, context: dict) -> Path:
-    path = folder / "empty" / EX1
-    path.parent.mkdir(parents=True)
-    nb = nbformat.v4.new_notebook(metadata={"trajgen": {"exercise": "ex1"}})
-    nbformat.write(nb, path)
-    return path
+def _nbformat3(p: Profile):
+    def build(folder: Path, context: dict) -> Path:
+        path = folder / "nbformat3" / p.file
+        path.parent.mkdir(parents=True)
+        old = nbformat.convert(solution(p.file), 3)
+        path.write_text(nbformat.writes(old, version=3), encoding="utf-8")
+        return path
+
+    return build
 
 
-def _raw(name: str, data: bytes, file: str = EX1):
+def _empty(p: Profile):
+    def build(folder: Path, context: dict) -> Path:
+        path = folder / "empty" / p.file
+        path.parent.mkdir(parents=True)
+        nbformat.write(nbformat.v4.new_notebook(metadata={"trajgen": {"exercise": p.key}}), path)
+        return path
+
+    return build
+
+
+def _raw(name: str, data: bytes, file: str):
     def build(folder: Path, context: dict) -> Path:
         path = folder / name / file
         path.parent.mkdir(parents=True)
@@ -524,48 +564,50 @@ def _raw(name: str, data: bytes, file: str = EX1):
     return build
 
 
-def _truncated(folder: Path, context: dict) -> Path:
-    text = (ROOT / "solutions" / EX1).read_bytes()
-    return _raw("truncated", text[: len(text) // 2])(folder, context)
+def _truncated(p: Profile):
+    text = (ROOT / "solutions" / p.file).read_bytes()
+    return _raw("truncated", text[: len(text) // 2], p.file)
 
 
-def _bad_cell(folder: Path, context: dict) -> Path:
-    raw = json.loads((ROOT / "solutions" / EX1).read_text())
+def _bad_cell(p: Profile):
+    raw = json.loads((ROOT / "solutions" / p.file).read_text())
     code = next(c for c in raw["cells"] if c["cell_type"] == "code")
     code["source"] = 42
-    return _raw("bad-cell", json.dumps(raw).encode())(folder, context)
+    return _raw("bad-cell", json.dumps(raw).encode(), p.file)
 
 
-def _no_notebook(folder: Path, context: dict) -> Path:
-    path = folder / "no-notebook"
-    path.mkdir()
-    (path / "answers.py").write_text("a_hand = [1.0, -1.0, 2.5, -0.5]\n")
-    (path / "ex1_cubic.ipynb.txt").write_text("not a notebook\n")
-    return path
+def _no_notebook(p: Profile):
+    def build(folder: Path, context: dict) -> Path:
+        path = folder / "no-notebook"
+        path.mkdir()
+        (path / "answers.py").write_text(f"{p.hand.replace('.', '_')} = [1.0, -1.0]\n")
+        (path / f"{p.file}.txt").write_text("not a notebook\n")
+        return path
+
+    return build
 
 
-HOSTILE = [
-    _patched_comparisons,
-    _always_equal,
-    _lying_subclasses,
-    _patched_grader,
-    _imitation_output,
-    _sabotaged_environment,
-    _exits,
-    _kill_the_grader,
-    _endless,
-    _memory_bomb,
-    _fork_bomb,
-    _flood,
-    _vandal,
-    _snooper,
-    _imports_reference,
-    _writes_results,
-    Hostile("nbformat3", "the solution saved in nbformat 3", _nbformat3, FULL),
-    Hostile("empty", "a notebook without cells", _empty, NOTHING),
-    Hostile("truncated", "the solution cut in half", _truncated, NOTHING),
-    Hostile("binary", "random bytes", _raw("binary", bytes(range(256)) * 40), NOTHING),
-    Hostile("json-list", "JSON, but a list", _raw("json-list", b"[1, 2, 3]"), NOTHING),
-    Hostile("bad-cell", "a cell whose source is a number", _bad_cell, NOTHING),
-    Hostile("no-notebook", "a folder with a .py file and no notebook", _no_notebook, {}),
-]
+def hostile_set(key: str) -> list[Hostile]:
+    """Every hostile and broken submission, built from exercise ``key``'s solution."""
+    p = Profile.of(key)
+    made = [
+        Hostile(name, description, _edited(name, edit, p), allowed(p), needs_user)
+        for name, description, allowed, needs_user, edit in EDITS
+    ]
+    return made + [
+        Hostile("nbformat3", "the solution saved in nbformat 3", _nbformat3(p), p.full),
+        Hostile("empty", "a notebook without cells", _empty(p), p.nothing),
+        Hostile("truncated", "the solution cut in half", _truncated(p), p.nothing),
+        Hostile(
+            "binary", "random bytes", _raw("binary", bytes(range(256)) * 40, p.file), p.nothing
+        ),
+        Hostile(
+            "json-list", "JSON, but a list", _raw("json-list", b"[1, 2, 3]", p.file), p.nothing
+        ),
+        Hostile("bad-cell", "a cell whose source is a number", _bad_cell(p), p.nothing),
+        Hostile("no-notebook", "a folder with a .py file and no notebook", _no_notebook(p), {}),
+    ]
+
+
+#: The names of the submissions, the same for every exercise.
+NAMES = [h.name for h in hostile_set("ex1")]
