@@ -20,6 +20,9 @@ parts:
       - file: exercises/ex1_cubic
       - file: exercises/ex2_flatness
       - file: exercises/ex3_timescaling
+      - file: exercises/ex4_drivable
+      - file: exercises/ex5_min_snap_qp
+      - file: exercises/ex6_closed_loop
   - caption: Reference
     chapters:
       - file: bibliography

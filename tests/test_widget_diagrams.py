@@ -5,10 +5,15 @@ import pytest
 from matplotlib.colors import to_hex
 from matplotlib.patches import FancyBboxPatch
 
-from trajgen import plan_unicycle
+from trajgen import plan_unicycle, pointwise_clock, required_stretch
 from trajgen.optimization import direct_min_effort, min_derivative_trajectory
 from trajgen.widgets.base import COLORS
-from trajgen.widgets.diagrams import plot_direct_solution, plot_min_snap, stack_diagram
+from trajgen.widgets.diagrams import (
+    plot_direct_solution,
+    plot_min_snap,
+    plot_two_clocks,
+    stack_diagram,
+)
 
 
 @pytest.fixture(scope="module")
@@ -73,3 +78,26 @@ def test_stack_diagram_puts_trajectory_generation_between_planner_and_controller
     box = yellow[0]
     assert box.get_y() < y_ours < box.get_y() + box.get_height()
     assert p._repr_png_()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_two_clocks_plot_draws_both_speeds_and_both_clocks_along_the_path():
+    traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
+    clock = pointwise_clock(traj, 0.5, 1.0, n=2001)
+    k = required_stretch(traj, 0.5, 1.0)
+    p = plot_two_clocks(clock, k, 0.5)
+    np.testing.assert_array_equal(p.lines["V_pointwise"].get_xdata(), clock.s)
+    np.testing.assert_array_equal(p.lines["V_pointwise"].get_ydata(), clock.V_tilde)
+    np.testing.assert_allclose(p.lines["V_uniform"].get_ydata(), clock.V / k)
+    np.testing.assert_array_equal(p.lines["tau"].get_ydata(), clock.tau)
+    np.testing.assert_allclose(p.lines["t_uniform"].get_ydata()[-1], k * 15)
+    labels = [t.get_text() for t in p.axes["clock"].get_legend().get_texts()]
+    assert labels == [
+        "original: 15.00 s",
+        "uniform stretch: 27.04 s",
+        "slowed down only where needed: 20.11 s",
+    ]
+    limit = [ln for ln in p.axes["speed"].lines if ln.get_ls() == "--" and ln.get_ydata()[0] == 0.5]
+    assert limit  # V_max drawn
+    assert p._repr_png_()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(TypeError, match="`clock` must be a PointwiseClock; got UnicycleTrajectory"):
+        plot_two_clocks(traj, k, 0.5)

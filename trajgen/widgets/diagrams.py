@@ -1,5 +1,7 @@
-"""Static figures of chapters 7 and 10: optimization results and the autonomy stack.
+"""Static figures of chapters 6, 7 and 10: two clocks, optimization results, the autonomy stack.
 
+* :func:`plot_two_clocks`: a trajectory slowed down only where a limit needs it against the
+  uniform stretch, along the path;
 * :func:`plot_direct_solution`: the path, speed and turn rate found by the direct method,
   against their bounds;
 * :func:`plot_min_snap`: a minimum-snap trajectory through waypoints and its derivatives;
@@ -14,8 +16,65 @@ import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
 from ..optimization import DirectSolution, PiecewisePolynomial
+from ..timescaling import PointwiseClock
 from .base import COLORS, new_figure
 from .plots import StaticPlot
+
+
+def plot_two_clocks(clock: PointwiseClock, k: float, v_max: float) -> StaticPlot:
+    """Two panels along the path: the speed, and the time at which each point is reached.
+
+    Left, the speed against the arc length: the original, the uniform stretch by ``k`` (the
+    original divided by ``k`` everywhere) and the pointwise one, slowed down only where a limit
+    needs it, with ``v_max`` dashed. Right, the clocks: the original ``t(s)``, the uniform
+    stretch ``k t(s)`` and the pointwise ``tau(s)``, each labelled with its duration.
+
+    Parameters
+    ----------
+    clock : PointwiseClock
+        From :func:`trajgen.timescaling.pointwise_clock`.
+    k : float
+        The uniform stretch that meets the same limits (:func:`trajgen.required_stretch`).
+    v_max : float
+        The speed limit [m/s].
+
+    Returns
+    -------
+    StaticPlot
+        Panels ``"speed", "clock"``; lines ``"V", "V_uniform", "V_pointwise", "t",
+        "t_uniform", "tau"``.
+    """
+    if not isinstance(clock, PointwiseClock):
+        raise TypeError(f"`clock` must be a PointwiseClock; got {type(clock).__name__}")
+    fig = new_figure(10.0, 3.6)
+    ax_v, ax_t = fig.subplots(1, 2)
+    s, lines = clock.s, {}
+    styles = {
+        "original": dict(color=COLORS["grey"], lw=1.4, ls=":"),
+        "uniform": dict(color=COLORS["orange"], lw=2.0, ls="--"),
+        "pointwise": dict(color=COLORS["blue"], lw=2.2),
+    }
+    for key, y, label, style in (
+        ("V", clock.V, "original", "original"),
+        ("V_uniform", clock.V / k, f"uniform stretch, k = {k:.3f}", "uniform"),
+        ("V_pointwise", clock.V_tilde, "slowed down only where needed", "pointwise"),
+    ):
+        (lines[key],) = ax_v.plot(s, y, label=label, **styles[style])
+    ax_v.axhline(v_max, color=COLORS["black"], ls="--", lw=1.0, label=f"V_max = {v_max:g} m/s")
+    ax_v.set(xlabel="arc length s [m]", ylabel="V [m/s]", title="speed along the path")
+    ax_v.legend(fontsize=8, loc="upper right")
+    for key, y, name, style in (
+        ("t", clock.t, "original", "original"),
+        ("t_uniform", k * clock.t, "uniform stretch", "uniform"),
+        ("tau", clock.tau, "slowed down only where needed", "pointwise"),
+    ):
+        (lines[key],) = ax_t.plot(s, y, label=f"{name}: {y[-1]:.2f} s", **styles[style])
+    ax_t.set(xlabel="arc length s [m]", ylabel="time [s]", title="when each point is reached")
+    ax_t.legend(fontsize=8, loc="upper left")
+    axes = {"speed": ax_v, "clock": ax_t}
+    for ax in axes.values():
+        ax.grid(alpha=0.3)
+    return StaticPlot(fig, axes, lines)
 
 
 def plot_direct_solution(
