@@ -47,7 +47,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line = fig.fig, fig.line_x
     fig.set(T=3.0, xf=-1.0)
     assert fig.fig is mpl_fig and fig.line_x is line
-    assert fig.throttle.draws == 2  # one draw per change outside an event loop
+    assert fig.throttle.draws == 1  # set() changes both controls, then draws once
 
 
 @pytest.mark.parametrize("T", [0.0, 0.01, 0.05])

@@ -124,7 +124,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line, robot = fig.fig, fig.path_line, fig.start_robot
     fig.set(V=1.2, theta_deg=45, T=9)
     assert fig.fig is mpl_fig and fig.path_line is line and fig.start_robot is robot
-    assert fig.throttle.draws == 3
+    assert fig.throttle.draws == 1  # set() changes all three, then draws once
 
 
 def test_extreme_values_never_raise():

@@ -100,7 +100,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line, verdict = fig.fig, fig.path_line, fig.verdict
     fig.set(T=20.0, v_max=0.8, omega_max=2.0)
     assert fig.fig is mpl_fig and fig.path_line is line and fig.verdict is verdict
-    assert fig.throttle.draws == 3
+    assert fig.throttle.draws == 1  # set() changes all three, then draws once
 
 
 @pytest.mark.parametrize("limit", ["v_max", "omega_max"])

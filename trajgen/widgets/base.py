@@ -8,9 +8,14 @@ A figure subclasses :class:`InteractiveFigure` and supplies
 * ``update(frame)`` -> moves those artists (``set_data``, ``set_text``...), never re-creating them;
 * ``make_controls()`` -> a dict of ipywidgets, observed on ``"value"``.
 
-The rendered figure is a PNG in an ``ipywidgets.Image``. Slider bursts are coalesced by
-:class:`Throttle`, so a drag draws the newest state instead of queueing one draw per event, and
-each draw redraws only the artists that moved (:class:`~trajgen.widgets.blit.Blitter`).
+The rendered figure is a PNG in an ``ipywidgets.Image``. A figure that can be handled directly
+(``make_handles()``, or the free gestures of :mod:`~trajgen.widgets.handles`) draws instead on
+an ipympl canvas when the kernel has ipympl and a front end that shows it (JupyterLab): the
+figure switches the canvas itself, no ``%matplotlib widget`` needed, and its handles and
+sliders are one state. Elsewhere it keeps the slider form, with a line saying that dragging
+needs JupyterLab. Bursts of slider or mouse events are coalesced by :class:`Throttle`, so a drag
+draws the newest state instead of queueing one draw per event, and each draw redraws only the
+artists that moved (:class:`~trajgen.widgets.blit.Blitter`).
 With ``TRAJGEN_STATIC=1`` (set by ``make book``) a figure displays as plain HTML: its default
 state as an image plus a precomputed, scrubbable animation of its main control, since the
 static site has no kernel to answer a slider.
@@ -23,8 +28,10 @@ import base64
 import html
 import io
 import os
+import sys
 import textwrap
 import time
+import warnings
 from collections.abc import Callable, Sequence
 
 import ipywidgets as W
@@ -32,6 +39,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .blit import Blitter, encode_png
+from .handles import DragController
 
 #: Colour-blind-safe palette (Okabe-Ito) used by every figure.
 COLORS = {
@@ -104,11 +112,66 @@ def static_mode() -> bool:
     return os.environ.get("TRAJGEN_STATIC", "") not in ("", "0")
 
 
-def new_figure(width: float, height: float, **kwargs) -> Figure:
-    """A matplotlib figure outside pyplot, so nothing is displayed twice or kept alive."""
+#: Shown under a figure with handles where they cannot work.
+NO_DRAG_NOTE = (
+    "<i>Dragging on this figure needs JupyterLab with ipympl (the <code>lab</code> extras); "
+    "here the sliders set the same values.</i>"
+)
+#: Milliseconds between two mouse moves the canvas sends (ipympl's default is 33).
+MOUSE_INTERVAL_MS = 16
+
+
+def drag_available() -> bool:
+    """Whether figures here can take the mouse: an IPython kernel with ipympl importable,
+    outside the static build and outside a plain Colab (which shows no third-party widgets)."""
+    if static_mode() or "google.colab" in sys.modules:
+        return False
+    try:
+        import ipympl.backend_nbagg  # noqa: F401
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    shell = get_ipython()
+    return shell is not None and getattr(shell, "kernel", None) is not None
+
+
+def new_figure(width: float, height: float, live: bool = False, **kwargs) -> Figure:
+    """A matplotlib figure outside pyplot, so nothing is displayed twice or kept alive.
+
+    With ``live`` its canvas is an ipympl widget that takes mouse events; otherwise Agg.
+    """
     fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained", **kwargs)
-    FigureCanvasAgg(fig)
+    if live:
+        _ipympl_canvas(fig)
+    else:
+        FigureCanvasAgg(fig)
     return fig
+
+
+def _ipympl_canvas(fig: Figure):
+    """An ipympl canvas for ``fig``, without pyplot: a plain picture that takes the mouse.
+
+    No header, footer or toolbar, and the toolbar's pan/zoom and matplotlib's keyboard
+    shortcuts are disconnected: a drag on the figure moves its handles, never its axes.
+    """
+    from ipympl.backend_nbagg import Canvas, FigureManager
+
+    canvas = Canvas(fig)
+    with warnings.catch_warnings():  # ipympl's toolbar passes traitlets an argument it drops
+        warnings.filterwarnings("ignore", "Passing unrecognized arguments", DeprecationWarning)
+        manager = FigureManager(canvas, 0)  # not registered with pyplot
+    toolbar = manager.toolbar
+    for cid in (manager.key_press_handler_id, toolbar._id_press, toolbar._id_release):
+        canvas.mpl_disconnect(cid)
+    canvas.mpl_disconnect(toolbar._id_drag)  # also saves a message per mouse move
+    canvas.header_visible = canvas.footer_visible = canvas.resizable = False
+    canvas.toolbar_visible = False
+    canvas.pan_zoom_throttle = MOUSE_INTERVAL_MS
+    # ipympl keeps a copy of every frame in the widget state until the page says it is there,
+    # and only its own display path gives it the data-URL prefix: inside a VBox the page would
+    # get an image it cannot load. The page asks for a full frame when it shows the canvas.
+    canvas.syncing_data_url = False
+    return canvas
 
 
 def add_message(fig: Figure):
@@ -200,7 +263,17 @@ class InteractiveFigure:
     #: Number of frames in the static animation.
     static_frames: int = 24
 
-    def __init__(self, **params):
+    #: Whether presses away from every handle and moves without a button mean something here
+    #: (see :meth:`free_press`); a figure with handles or free gestures can be handled directly.
+    free_gestures: bool = False
+
+    def __init__(self, draggable: bool | None = None, **params):
+        """Build the figure; ``params`` set initial control values.
+
+        ``draggable``: draw on an ipympl canvas that takes the mouse (True), as a PNG with
+        sliders only (False), or the first where it works (None: see :func:`drag_available`).
+        Only figures with handles or free gestures (:meth:`handled_directly`) use the canvas.
+        """
         self.controls: dict[str, W.ValueWidget] = self.make_controls()
         for name, value in params.items():
             if name not in self.controls:
@@ -209,13 +282,27 @@ class InteractiveFigure:
                 )
             self.controls[name].value = value
         self.frame = self.model(**self.params)
-        self.fig = new_figure(*self.size)
+        self.dragging = False  # a handle is being dragged: views hold still under the hand
+        self.drag_note = ""  # why the last drag stopped short, for the readout
+        self._batch = False
+        self.direct = self.handled_directly()
+        live = self.direct and (drag_available() if draggable is None else draggable)
+        self.live = live
+        self.fig = new_figure(*self.size, live=live)
         self.build(self.frame)
-        # flex-start: the VBox would otherwise stretch the PNG past its pixel width (blurry)
-        self.image = W.Image(
-            format="png", layout=W.Layout(max_width="100%", height="auto", align_self="flex-start")
-        )
+        handles = self.make_handles() if live else []
+        self.drag = DragController(self, handles) if live else None
+        if live:
+            self.image = None
+            self.picture = self.fig.canvas
+        else:
+            # flex-start: the VBox would otherwise stretch the PNG past its pixel width (blurry)
+            self.image = self.picture = W.Image(
+                format="png",
+                layout=W.Layout(max_width="100%", height="auto", align_self="flex-start"),
+            )
         self.readout = W.HTML()
+        self.note = W.HTML(NO_DRAG_NOTE if self.direct and not live else "")
         self.blitter = Blitter(self.fig)
         self.throttle = Throttle(self.redraw)
         self.redraw()
@@ -241,30 +328,93 @@ class InteractiveFigure:
         """Text under the figure (numbers students compare with the lesson)."""
         return html.escape(frame.get("message") or "")
 
+    @classmethod
+    def handled_directly(cls) -> bool:
+        """Whether the figure has handles or free gestures (else it never needs the canvas)."""
+        return cls.make_handles is not InteractiveFigure.make_handles or cls.free_gestures
+
+    def make_handles(self) -> list:
+        """The figure's :class:`~trajgen.widgets.handles.Handle` s (none by default).
+
+        Called after :meth:`build`; only a live canvas gets them (see :attr:`drag`).
+        """
+        return []
+
+    def rejection(self, params: dict) -> str:
+        """Why the model refuses ``params`` (a handle then stops short), or "" if it does not."""
+        return ""
+
+    # Presses away from every handle, and moves without a button (canvas events, pixels in
+    # ``event.x``, ``event.y``); used where :attr:`free_gestures` is set.
+    def free_press(self, event) -> bool:
+        """A press away from every handle; return True to follow it (drag, then release)."""
+        return False
+
+    def free_drag(self, event) -> None:
+        """The pointer moved while a press accepted by :meth:`free_press` is held."""
+
+    def free_release(self, event) -> None:
+        """The button of a press accepted by :meth:`free_press` was released."""
+
+    def free_hover(self, event):
+        """The pointer moved without a button, away from the handles; may return a cursor."""
+        return None
+
     # -- shared behaviour ---------------------------------------------------------------------
     @property
     def params(self) -> dict:
         return {name: w.value for name, w in self.controls.items()}
 
     def _on_change(self, _change) -> None:
+        if self._batch:  # apply() requests once for the whole batch
+            return
+        self.drag_note = ""  # a slider moved by hand: the last drag's note is stale
         self.throttle.request()
 
     def redraw(self) -> None:
         """Recompute the frame from the controls, move the artists, render what moved."""
         self.frame = self.model(**self.params)
         self.update(self.frame)
-        self.image.value = self.blitter.render()
-        self.readout.value = self.readout_html(self.frame)
+        if self.drag is not None:
+            self.drag.sync()
+            self.blitter.draw()
+            self.fig.canvas.blit()  # ipympl sends the changed pixels to the page
+        else:
+            self.image.value = self.blitter.render()
+        readout = self.readout_html(self.frame)
+        if self.drag_note:
+            readout += f"<br><b>{html.escape(self.drag_note)}</b>"
+        self.readout.value = readout
+
+    def apply(self, values: dict) -> bool:
+        """Set several controls without drawing (the caller requests one draw for all);
+        returns whether any value changed."""
+        changed = False
+        self._batch = True
+        try:
+            for name, value in values.items():
+                w = self.controls[name]
+                before = w.value
+                w.value = value
+                changed |= w.value != before
+        finally:
+            self._batch = False
+        return changed
 
     def set(self, **values) -> None:
-        """Set several controls at once (what a person does with the mouse, in code)."""
-        for name, value in values.items():
-            self.controls[name].value = value
+        """Set several controls at once and draw once (what a person does, in code)."""
+        if self.apply(values):
+            self.drag_note = ""
+            self.throttle.request()
 
     @property
     def widget(self) -> W.Widget:
         controls = W.HBox(list(self.controls.values()), layout=W.Layout(flex_flow="row wrap"))
-        return W.VBox([controls, self.image, self.readout])
+        return W.VBox([controls, *self.view_widgets()])
+
+    def view_widgets(self) -> list[W.Widget]:
+        """The picture, its readout and (in the slider form of a draggable figure) the note."""
+        return [self.picture, self.readout] + ([self.note] if self.note.value else [])
 
     def static_values(self) -> Sequence:
         """Values of :attr:`main_control` for the static animation (override for non-sliders)."""

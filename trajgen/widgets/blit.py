@@ -9,6 +9,9 @@ matplotlib's own order. When an axis' limits change, or an artist not seen movin
 changes, it draws the whole figure again and re-learns; so it does after any draw it did not
 make itself (a savefig, a static-site frame), since that draw hid which artists changed. The
 picture is a full draw's, up to rounding on a few anti-aliased edge pixels (tests compare).
+
+The same works on an ipympl canvas (an Agg canvas underneath): :meth:`Blitter.draw` updates its
+pixels, and the canvas' ``blit()`` sends the changed ones to the page.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from operator import methodcaller
 
 from matplotlib.axes import Axes
 from matplotlib.axis import Axis
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -89,10 +93,12 @@ class Blitter:
         return [a for a in out if not isinstance(a, Axes)]
 
     def _layout_key(self) -> tuple:
-        """Limits and positions of every axes: if any changes, ticks and labels move."""
-        return tuple(
+        """Limits and positions of every axes: if any changes, ticks and labels move; and the
+        canvas' size in pixels (ipympl changes the dpi to the screen's pixel ratio)."""
+        axes = tuple(
             (tuple(ax.viewLim.bounds), tuple(ax.get_position().bounds)) for ax in self.fig.axes
         )
+        return axes, tuple(self.fig.bbox.bounds)
 
     def _plan_overlay(self) -> list | None:
         """The artists to draw over the background, or None if the still parts cannot be
@@ -121,14 +127,15 @@ class Blitter:
         self.full_draws += 1
         overlay = self._plan_overlay()
         if overlay is None:  # nothing to cache: draw everything, every time
-            canvas.draw()
+            FigureCanvasAgg.draw(canvas)
             self._background = None
             return
         for a in overlay:
-            a.set_animated(True)  # canvas.draw() leaves animated artists out
+            a.set_animated(True)  # a canvas draw leaves animated artists out
         self._drawing = True
         try:
-            canvas.draw()
+            # Agg's own draw: an ipympl canvas' draw() would also send this unfinished picture
+            FigureCanvasAgg.draw(canvas)
             self._background = canvas.copy_from_bbox(self.fig.bbox)
         finally:
             self._drawing = False
@@ -140,6 +147,11 @@ class Blitter:
 
     def render(self) -> bytes:
         """Draw the figure as it now is and return it as PNG bytes."""
+        self.draw()
+        return encode_png(self.fig.canvas)
+
+    def draw(self) -> None:
+        """Bring the canvas' pixels up to date with the figure, drawing only what moved."""
         for ax in self.fig.axes:
             ax.apply_aspect()  # what a draw would do to the limits first
         tracked = self._artists()
@@ -158,4 +170,3 @@ class Blitter:
             self._draw_all()
         for a in tracked:  # an empty text or hidden artist is never drawn, so never un-staled
             a.stale = False
-        return encode_png(self.fig.canvas)
