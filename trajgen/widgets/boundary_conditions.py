@@ -1,4 +1,8 @@
-"""Chapter 1's figure: set the start and goal poses and speeds, watch the trajectory honour them."""
+"""Chapter 1's figure: set the start and goal poses and speeds, watch the trajectory honour them.
+
+In JupyterLab the start (orange) and goal (green) are handles on the floor, each with a small
+heading dot at the tip of its arrow; the sliders follow them and set the speeds and T.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +12,9 @@ import numpy as np
 
 from .artists import place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_message, slider
+from .handles import pose_handles
 from .limits import hold_square, hold_view
-from .models.boundary_conditions import boundary_conditions_frame
+from .models.boundary_conditions import boundary_conditions_frame, refusal
 
 ARROW = 1.2  # heading arrow length on the floor [m]
 HALF_SPAN = 6.6  # the floor shows at least [-HALF_SPAN, HALF_SPAN] in x and y [m]
@@ -43,6 +48,19 @@ class BoundaryConditions(InteractiveFigure):
 
     def model(self, **p):
         return boundary_conditions_frame(**p)
+
+    def make_handles(self):
+        return [
+            *pose_handles(self.ax_map, "start", "start", COLORS["orange"], ARROW),
+            *pose_handles(self.ax_map, "goal", "goal", COLORS["green"], ARROW),
+        ]
+
+    def rejection(self, p):
+        pose = {
+            end: (p[f"{end}_x"], p[f"{end}_y"], np.radians(p[f"{end}_theta"]), p[f"{end}_V"])
+            for end in ("start", "goal")
+        }
+        return refusal(pose["start"], pose["goal"], p["T"])
 
     def build(self, frame):
         grid = self.fig.add_gridspec(2, 2, width_ratios=[1.3, 1])
@@ -101,15 +119,17 @@ class BoundaryConditions(InteractiveFigure):
         self.line_x.set_data(t, frame["x"])
         self.line_y.set_data(t, frame["y"])
         self.line_v.set_data(t, frame["V"])
+        ends = np.array([frame["start"][:2], frame["goal"][:2]])
+        tips = np.array([self.arrows[name].xy for name in ("start", "goal")])
         if bad:
             self.v_ends.set_offsets(np.empty((0, 2)))
-            self._frame_floor(np.array([frame["start"][:2], frame["goal"][:2]]))
+            self._frame_floor(np.vstack([ends, tips]))
             self.ax_xy.set_xlim(0, max(frame["T"], 1.0))
             for a in (self.ax_xy, self.ax_v):
                 a.set_ylim(-1, 1)
             return
         self.v_ends.set_offsets([[0.0, frame["start"][3]], [frame["T"], frame["goal"][3]]])
-        self._frame_floor(np.column_stack([frame["x"], frame["y"]]))
+        self._frame_floor(np.vstack([np.column_stack([frame["x"], frame["y"]]), ends, tips]))
         hold_view(self.ax_xy, x=(0, frame["T"]))
         for a, ys in ((self.ax_xy, np.r_[frame["x"], frame["y"]]), (self.ax_v, frame["V"])):
             lo, hi = min(float(ys.min()), 0.0), float(ys.max())
@@ -117,7 +137,10 @@ class BoundaryConditions(InteractiveFigure):
             hold_view(a, y=(lo - pad, hi + pad))
 
     def _frame_floor(self, pts):
-        """A square view (no jumps while dragging) that holds the curve and both robots."""
+        """A square view that holds the curve, both robots and their heading dots; held
+        still while a handle is dragged, so the floor does not move under the hand."""
+        if self.dragging:
+            return
         lo = np.minimum(pts.min(axis=0) - 1.0, -HALF_SPAN)
         hi = np.maximum(pts.max(axis=0) + 1.0, HALF_SPAN)
         hold_square(self.ax_map, lo, hi)

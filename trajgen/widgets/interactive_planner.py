@@ -2,8 +2,9 @@
 
 Start and goal poses with speeds go in; the flat cubic trajectory comes out, drawn on the floor
 and coloured where it breaks a limit; V(t) and omega(t) are plotted against V_max and
-omega_max; the Drive control moves the robot along it. The controls are sliders (they work in
-any front end); the figure is an image, so nothing is dragged on it.
+omega_max; the Drive control moves the robot along it. In JupyterLab the start and goal are
+handles on the floor with a heading dot each, and so is the via point when it is on; the
+sliders follow them (and work in any front end).
 """
 
 from __future__ import annotations
@@ -15,11 +16,16 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
 
+from ..flatness import plan_unicycle
 from .artists import path_segments, place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, pose_controls, show_message, slider
+from .handles import Handle, pose_handles
+from .limits import hold_square, hold_view
 from .models.interactive_planner import DEFAULTS, N_FRAMES, interactive_planner_frame
 
 _OK, _BAD = COLORS["blue"], COLORS["vermillion"]
+#: Distance from a pose to its heading dot on the floor [m].
+ARROW = 1.0
 #: Relative slack on the limits, as in :class:`trajgen.LimitReport` (a speed that equals its
 #: limit up to rounding is within it).
 _SLACK = 1 + 1e-9
@@ -77,6 +83,33 @@ class InteractivePlanner(InteractiveFigure):
     def model(self, **p):
         return interactive_planner_frame(**p)
 
+    def make_handles(self):
+        via = Handle(
+            name="via",
+            label="the via point",
+            ax=self.ax_xy,
+            place=lambda p: (p["via_x"], p["via_y"]),
+            drag=lambda x, y, p: {"via_x": x, "via_y": y},
+            color=COLORS["purple"],
+            shown=lambda p: p["via"],
+        )
+        return [
+            *pose_handles(self.ax_xy, "start", "start", COLORS["orange"], ARROW),
+            *pose_handles(self.ax_xy, "goal", "goal", COLORS["green"], ARROW),
+            via,
+        ]
+
+    def rejection(self, p):
+        def pose(end):
+            return (p[f"{end}_x"], p[f"{end}_y"], np.deg2rad(p[f"{end}_theta"]), p[f"{end}_V"])
+
+        try:  # the model's plan, without its limit checks: cheap enough for every mouse move
+            via = (p["via_x"], p["via_y"]) if p["via"] else None
+            plan_unicycle(pose("start"), pose("goal"), p["T"], via)
+        except ValueError:
+            return interactive_planner_frame(**p)["message"]
+        return ""
+
     # -- view -------------------------------------------------------------------------------
     def build(self, frame):
         gs = self.fig.add_gridspec(2, 2, width_ratios=[1.05, 1.0])
@@ -95,6 +128,11 @@ class InteractivePlanner(InteractiveFigure):
         self.robot.set_zorder(6)
         for ghost in (self.start_robot, self.goal_robot):
             ghost.set_alpha(0.8)
+        # Thin lines along the end headings, to the heading dots where those can be dragged.
+        self.headings = {
+            end: ax.plot([], [], color=colour, lw=1.5, zorder=5)[0]
+            for end, colour in (("start", COLORS["orange"]), ("goal", COLORS["green"]))
+        }
         self.via_mark = ax.scatter(
             [], [], marker="D", s=60, color=COLORS["purple"], edgecolor="black", zorder=6
         )
@@ -136,6 +174,10 @@ class InteractivePlanner(InteractiveFigure):
         start, goal = f["start"], f["goal"]
         place_robot(self.start_robot, *start[:3])
         place_robot(self.goal_robot, *goal[:3])
+        for end, (x0, y0, th, _) in (("start", start), ("goal", goal)):
+            self.headings[end].set_data(
+                [x0, x0 + ARROW * np.cos(th)], [y0, y0 + ARROW * np.sin(th)]
+            )
         via = f["via"]
         self.via_mark.set_offsets(np.empty((0, 2)) if via is None else [via])
 
@@ -173,26 +215,25 @@ class InteractivePlanner(InteractiveFigure):
         self._limits(f, has_plan)
 
     def _limits(self, f, has_plan):
-        pts = [f["start"][:2], f["goal"][:2]]
-        if f["via"] is not None:
-            pts.append(f["via"])
-        pts = np.array(pts)
-        if has_plan:
-            pts = np.vstack([pts, np.column_stack([f["x"], f["y"]])])
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        centre, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 1.0) + 0.7
-        self.ax_xy.set_xlim(centre[0] - half, centre[0] + half)
-        self.ax_xy.set_ylim(centre[1] - half, centre[1] + half)
+        if not self.dragging:  # the floor holds still under a dragging hand
+            pts = [f["start"][:2], f["goal"][:2]]
+            for p in (f["start"], f["goal"]):
+                pts.append(p[:2] + ARROW * np.array([np.cos(p[2]), np.sin(p[2])]))
+            if f["via"] is not None:
+                pts.append(f["via"])
+            pts = np.array(pts)
+            if has_plan:
+                pts = np.vstack([pts, np.column_stack([f["x"], f["y"]])])
+            hold_square(self.ax_xy, pts.min(axis=0) - 0.7, pts.max(axis=0) + 0.7)
 
-        T = f["T"] if has_plan else 1.0
-        self.ax_V.set_xlim(0, T)
+        self.ax_V.set_xlim(0, f["T"] if has_plan else 1.0)
         vmax, wmax = f["v_max"], f["omega_max"]
         peak_V = np.nanmax(f["V"]) if has_plan else 0.0
         peak_w = np.nanmax(np.abs(f["omega"])) if has_plan and np.isfinite(f["omega"]).any() else 0
         # Keep the limit in view, but do not let a huge spike flatten everything else.
-        self.ax_V.set_ylim(0, 1.15 * min(max(peak_V, 1.2 * vmax), 4 * vmax))
+        hold_view(self.ax_V, y=(0, 1.15 * min(max(peak_V, 1.2 * vmax), 4 * vmax)))
         top = 1.15 * min(max(peak_w, 1.2 * wmax), 4 * wmax)
-        self.ax_w.set_ylim(-top, top)
+        hold_view(self.ax_w, y=(-top, top))
 
     # -- readout ----------------------------------------------------------------------------
     def readout_html(self, f):
@@ -253,7 +294,7 @@ class InteractivePlanner(InteractiveFigure):
             W.HBox([c[k] for k in ("via", "via_x", "via_y")], layout=wrap),
             W.HBox([W.Label("Drive"), c["drive"]]),
         ]
-        return W.VBox(rows + [self.image, self.readout])
+        return W.VBox(rows + self.view_widgets())
 
 
 def interactive_planner(**params) -> InteractivePlanner:

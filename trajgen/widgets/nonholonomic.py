@@ -1,4 +1,8 @@
-"""Chapter 3's figure: reshape a curve, see which pieces a unicycle cannot turn fast enough for."""
+"""Chapter 3's figure: reshape a curve, see which pieces a unicycle cannot turn fast enough for.
+
+In JupyterLab the inner control points P1 and P2 are handles: drag them and the pieces that
+need more than omega_max turn vermillion as you go; the sliders follow them.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ from matplotlib.collections import LineCollection
 
 from .artists import path_segments
 from .base import COLORS, InteractiveFigure, add_message, show_message, slider
+from .handles import Handle
 from .models.nonholonomic import N_ARROWS, nonholonomic_frame
 
 ARROW = 1.0  # heading arrow length on the floor [m]
@@ -48,6 +53,20 @@ class Nonholonomic(InteractiveFigure):
 
     def model(self, **p):
         return nonholonomic_frame(**p)
+
+    def make_handles(self):
+        def point(i):
+            x, y = f"p{i}x", f"p{i}y"
+            return Handle(
+                name=f"P{i}",
+                label=f"control point P{i}",
+                ax=self.ax_map,
+                place=lambda p: (p[x], p[y]),
+                drag=lambda px, py, p: {x: px, y: py},
+                color=COLORS["blue"],
+            )
+
+        return [point(1), point(2)]
 
     def build(self, frame):
         self.ax_map, self.ax_w = self.fig.subplots(1, 2, width_ratios=[3, 2])

@@ -1,4 +1,8 @@
-"""Chapter 6's time-scaling figure: the path stays, the clock stretches, the profiles flatten."""
+"""Chapter 6's time-scaling figure: the path stays, the clock stretches, the profiles flatten.
+
+In JupyterLab the end of the speed curve, at t = T, is a handle: drag it right to stretch the
+clock (the T slider follows).
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,8 @@ import html
 import numpy as np
 
 from .base import COLORS, InteractiveFigure, add_message, show_message, slider
-from .models.time_scaling import T0, time_scaling_frame
+from .handles import Handle
+from .models.time_scaling import GOAL, T0, time_scaling_frame
 
 #: Time axis and fixed value ranges of the profile panels, so that stretching is visible.
 T_RANGE = (8.0, 40.0)
@@ -45,6 +50,19 @@ class TimeScaling(InteractiveFigure):
 
     def model(self, **p):
         return time_scaling_frame(**p)
+
+    def make_handles(self):
+        # A stretch by k = T / T0 divides every speed by k, the arrival speed too.
+        return [
+            Handle(
+                name="T",
+                label="the end of the speed curve",
+                ax=self.ax_v,
+                place=lambda p: (p["T"], GOAL[3] * T0 / p["T"]),
+                drag=lambda x, y, p: {"T": x},
+                color=COLORS["green"],
+            )
+        ]
 
     def build(self, frame):
         ax = self.fig.subplot_mosaic([["path", "path"], ["V", "omega"]], height_ratios=[1.1, 1])

@@ -25,6 +25,23 @@ def _nan_series(n):
     return {k: np.full(n, np.nan) for k in ("t", "x", "y", "V")}
 
 
+def refusal(start, goal, T: float) -> str:
+    """Why no trajectory can be drawn for these ends and horizon, or "" when one can.
+
+    ``start``, ``goal`` are ``(x, y, theta, V)``; the message names the fix.
+    """
+    if not T >= T_MIN:
+        return f"T = {T:g} s is too short: choose a horizon of at least {T_MIN:g} s."
+    same_place = np.hypot(goal[0] - start[0], goal[1] - start[1]) < 1e-9
+    if same_place and start[3] == 0 and goal[3] == 0:
+        return (
+            "Start equals goal and both speeds are 0: the robot never moves, so there is "
+            "nothing to interpolate and its heading is undefined. Move the goal or give an end "
+            "a speed."
+        )
+    return ""
+
+
 def boundary_conditions_frame(
     start_x=0.0,
     start_y=0.0,
@@ -74,21 +91,9 @@ def boundary_conditions_frame(
         "notes": [],
         "message": "",
     }
-    if not T >= T_MIN:
-        return {
-            **out,
-            **_nan_series(n),
-            "message": f"T = {T:g} s is too short: choose a horizon of at least {T_MIN:g} s.",
-        }
-    same_place = np.hypot(goal[0] - start[0], goal[1] - start[1]) < 1e-9
-    if same_place and start[3] == 0 and goal[3] == 0:
-        return {
-            **out,
-            **_nan_series(n),
-            "message": "Start equals goal and both speeds are 0: the robot never moves, so there "
-            "is nothing to interpolate and its heading is undefined. Move the goal or give an "
-            "end a speed.",
-        }
+    refused = refusal(start, goal, T)
+    if refused:
+        return {**out, **_nan_series(n), "message": refused}
     traj = plan_unicycle(start, goal, T)
     t = np.linspace(0.0, T, n)
     p, v = traj.flat(t), traj.flat(t, 1)
