@@ -6,7 +6,9 @@ import pytest
 from trajgen.widgets import flatness_explorer
 from trajgen.widgets.models.flatness_explorer import (
     CURVES,
+    DRAWN,
     PERIOD,
+    fit_stroke,
     flatness_explorer_frame,
 )
 
@@ -157,7 +159,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, circle, arrow = fig.fig, fig.circle, fig.arrow
     fig.set(t=5.0, curve="ellipse", size=1.5)
     assert fig.fig is mpl_fig and fig.circle is circle and fig.arrow is arrow
-    assert fig.throttle.draws == 3  # one draw per change outside an event loop
+    assert fig.throttle.draws == 1  # set() changes all three, then draws once
 
 
 def test_extreme_values_never_raise():
@@ -184,3 +186,61 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     assert page.count("data:image/png;base64,") == 2 + fig.static_frames
     assert 'type="range"' in page and "t = 0" in page and f"t = {PERIOD:g}" in page
     assert 'alt="Left: a figure-eight' in page
+
+
+# -- a curve drawn by hand -------------------------------------------------------------------
+
+
+def _arc(n=120, radius=2.0, jitter=0.0, seed=0):
+    """Half a circle, drawn unevenly fast (as a hand does), optionally with jitter [m]."""
+    u = np.linspace(0.0, 1.0, n)
+    a = np.pi * (u + 0.15 * np.sin(2 * np.pi * u))
+    pts = radius * np.column_stack([-np.cos(a), np.sin(a)])
+    return pts + np.random.default_rng(seed).normal(0.0, jitter, pts.shape)
+
+
+def test_a_stroke_becomes_a_flat_output_timed_by_its_arc_length():
+    R = 2.0
+    d = fit_stroke(_arc(radius=R), tolerance=0.01)
+    assert d.rms <= 0.01
+    # times are proportional to the length drawn so far, over the whole period
+    s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(d.points, axis=0).T))]
+    np.testing.assert_allclose(d.times, PERIOD * s / s[-1])
+    # so the robot drives at about constant speed: the half circle's length over the period
+    f = flatness_explorer_frame(curve=DRAWN, t=10.0, drawn=d)
+    inner = (f["series"]["t"] > 2) & (f["series"]["t"] < 18)
+    V, omega = f["series"]["V"][inner], f["series"]["omega"][inner]
+    np.testing.assert_allclose(V, np.pi * R / PERIOD, rtol=0.02)
+    # a circle of radius R turned at speed V: omega = -V/R (clockwise, drawn left to right);
+    # the smoothing allowed by the tolerance tightens the circle by a few per cent at most
+    np.testing.assert_allclose(omega, -V / R, rtol=0.05)
+    assert f["status"] == "turning" and f["radius"] == pytest.approx(R, rel=0.05)
+
+
+def test_a_stroke_in_whole_pixels_is_smoothed_but_keeps_its_shape():
+    # As drawn with a mouse: positions on a grid of pixels, 50 px per metre here; the figure's
+    # tolerance is one pixel.
+    R, px = 2.0, 0.02
+    pts = np.round(_arc(radius=R) / px) * px
+    d = fit_stroke(pts, tolerance=px)
+    t = np.linspace(2.0, 18.0, 200)
+    p, v, a = d(t)
+    np.testing.assert_allclose(np.hypot(*p.T), R, atol=2 * px)  # still the circle
+    _, V, omega = lesson_flat_to_state_input(v[:, 0], v[:, 1], a[:, 0], a[:, 1])
+    np.testing.assert_allclose(np.abs(omega), V / R, rtol=0.15)  # the grid does not reach omega
+
+
+def test_repeated_points_are_dropped_and_too_short_strokes_refused():
+    pts = np.repeat(_arc(n=30), 3, axis=0)  # a hand resting: the same point three times
+    assert len(fit_stroke(pts).points) == 30
+    with pytest.raises(ValueError, match="at least 8 distinct points; got 2"):
+        fit_stroke([[0.0, 0.0]] * 5 + [[1.0, 0.0]] * 5)
+    with pytest.raises(ValueError, match="at least 0.5 m long; got 0.09 m"):
+        fit_stroke(np.column_stack([np.linspace(0, 0.09, 20), np.zeros(20)]))
+    with pytest.raises(ValueError, match="`tolerance` must be positive; got 0"):
+        fit_stroke(_arc(), tolerance=0)
+
+
+def test_the_drawn_curve_needs_a_drawing():
+    with pytest.raises(ValueError, match="`drawn` must be given"):
+        flatness_explorer_frame(curve=DRAWN)

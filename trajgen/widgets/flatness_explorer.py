@@ -1,4 +1,10 @@
-"""Chapter 4's flatness explorer: pick a time on a flowing curve, read theta, V and omega there."""
+"""Chapter 4's flatness explorer: pick a time on a flowing curve, read theta, V and omega there.
+
+In JupyterLab you can draw the curve: press on the floor, drag and release, and the stroke
+becomes a smooth flat output (:func:`~trajgen.widgets.models.flatness_explorer.fit_stroke`);
+hovering near the curve then moves the read-out point, and the t slider follows. The preset
+curves stay in the curve menu.
+"""
 
 from __future__ import annotations
 
@@ -6,14 +12,20 @@ import html
 
 import ipywidgets as W
 import numpy as np
+from matplotlib.backend_tools import Cursors
 from matplotlib.patches import Circle
 
 from .artists import place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, show_message, slider
-from .models.flatness_explorer import CURVES, PERIOD, flatness_explorer_frame
+from .handles import clamp_to_box
+from .models.flatness_explorer import CURVES, DRAWN, PERIOD, fit_stroke, flatness_explorer_frame
 
 #: Length of the drawn heading arrow [m].
 ARROW = 0.8
+#: The pointer moves the read-out point when it is this close to the curve [px].
+HOVER_PX = 15.0
+#: RMS distance a fitted stroke may keep from the drawn points [px].
+STROKE_TOLERANCE_PX = 1.0
 
 
 class FlatnessExplorer(InteractiveFigure):
@@ -26,6 +38,18 @@ class FlatnessExplorer(InteractiveFigure):
         "Right: the recovered heading, speed and turn rate over time with a cursor at that time"
     )
     size = (10.0, 4.6)
+    free_gestures = True  # draw with the mouse, hover to read
+
+    def __init__(self, **params):
+        self.drawn = None  # the last curve drawn by hand (a DrawnCurve), once there is one
+        self.stroke = []  # the points of the stroke being drawn [m]
+        super().__init__(**params)
+        self.controls["curve"].observe(self._enable_size, names="value")
+        self._enable_size()
+
+    def _enable_size(self, _change=None):
+        # A drawing keeps the size it was drawn at.
+        self.controls["size"].disabled = self.controls["curve"].value == DRAWN
 
     def make_controls(self):
         return {
@@ -38,7 +62,55 @@ class FlatnessExplorer(InteractiveFigure):
         return list(np.linspace(0.0, PERIOD, self.static_frames))
 
     def model(self, **p):
-        return flatness_explorer_frame(**p)
+        return flatness_explorer_frame(**p, drawn=self.drawn)
+
+    # -- drawing and hovering (canvas events; pixels in event.x, event.y) --------------------
+    def _on_floor(self, event) -> np.ndarray:
+        """The event's point in the floor's data coordinates, held inside the floor."""
+        x, y, _ = clamp_to_box(event.x, event.y, self.ax.bbox)
+        return self.ax.transData.inverted().transform((x, y))
+
+    def free_press(self, event):
+        if event.inaxes is not self.ax:
+            return False  # a press on the time panels does nothing
+        self.stroke = [self._on_floor(event)]
+        self.throttle.request()
+        return True
+
+    def free_drag(self, event):
+        self.stroke.append(self._on_floor(event))
+        self.throttle.request()
+
+    def free_release(self, event):
+        self.stroke.append(self._on_floor(event))
+        metres_per_px = 1.0 / abs(self.ax.transData.get_matrix()[0, 0])
+        try:
+            drawn = fit_stroke(self.stroke, tolerance=STROKE_TOLERANCE_PX * metres_per_px)
+        except ValueError as err:
+            self.drag_note = f"That stroke was not used: {err}. Press, drag and release to draw."
+        else:
+            self.drawn = drawn
+            curve = self.controls["curve"]
+            if DRAWN not in curve.options:
+                curve.options = [*curve.options, DRAWN]
+            self._limits_for = None  # refit the time panels to the new curve
+            self.apply({"curve": DRAWN})
+            self.drag_note = ""
+        self.stroke = []
+        self.throttle.request()
+
+    def free_hover(self, event):
+        if event.inaxes is not self.ax:
+            return None
+        pts = self.ax.transData.transform(self.frame["path"])
+        d = np.hypot(pts[:, 0] - event.x, pts[:, 1] - event.y)
+        i = int(np.argmin(d))
+        if d[i] > HOVER_PX:
+            return Cursors.SELECT_REGION  # a crosshair: pressing here draws
+        if self.apply({"t": float(self.frame["series"]["t"][i])}):
+            self.drag_note = ""
+            self.throttle.request()
+        return Cursors.HAND
 
     def build(self, frame):
         mosaic = [["plane", "theta"], ["plane", "V"], ["plane", "omega"]]
@@ -47,6 +119,8 @@ class FlatnessExplorer(InteractiveFigure):
             ax[k] for k in ("plane", "theta", "V", "omega")
         )
         (self.path_line,) = self.ax.plot([], [], color=COLORS["grey"], lw=2, label="z(t) = (x, y)")
+        # The stroke being drawn, before it becomes a curve.
+        (self.ink,) = self.ax.plot([], [], color=COLORS["black"], lw=1, ls="--", zorder=7)
         self.circle = Circle(
             (0, 0),
             1,
@@ -100,15 +174,18 @@ class FlatnessExplorer(InteractiveFigure):
         self._limits_for = None
 
     def _fit_axes(self, frame):
-        # Re-fit the axes only when the curve or its size changes, so a time drag keeps them still.
-        key = (frame["curve"], frame["size"])
+        # Re-fit the axes only when the curve or its size changes, so a time drag keeps them
+        # still; a drawing stays on the floor it was drawn on.
+        drawn = frame["curve"] == DRAWN
+        key = (frame["curve"], id(self.drawn) if drawn else frame["size"])
         if key == self._limits_for:
             return
         self._limits_for = key
         p = frame["path"]
-        half = max(float(np.abs(p).max()), 0.5) + 1.2
-        self.ax.set_xlim(-half, half)
-        self.ax.set_ylim(-half * 0.75, half * 0.75)
+        if not drawn:
+            half = max(float(np.abs(p).max()), 0.5) + 1.2
+            self.ax.set_xlim(-half, half)
+            self.ax.set_ylim(-half * 0.75, half * 0.75)
         s = frame["series"]
         for a, y in ((self.ax_v, s["V"]), (self.ax_w, s["omega"])):
             y = y[np.isfinite(y)]
@@ -119,6 +196,8 @@ class FlatnessExplorer(InteractiveFigure):
     def update(self, frame):
         self._fit_axes(frame)
         self.path_line.set_data(frame["path"][:, 0], frame["path"][:, 1])
+        ink = np.array(self.stroke).reshape(-1, 2)
+        self.ink.set_data(ink[:, 0], ink[:, 1])
         s = frame["series"]
         for line, (u, w) in zip(
             self.series_lines, ((s["theta_t"], s["theta"]), (s["t"], s["V"]), (s["t"], s["omega"]))
