@@ -19,12 +19,15 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.error
 import urllib.request
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pytest
 from chromium_launch import CHROMIUM as _CHROMIUM
 from chromium_launch import CHROMIUM_ARGS
 
@@ -62,6 +65,8 @@ RUN_ALL_S = 180
 FIGURE_CHANGE_S = 20
 SETTLE_QUIET_S = 0.4
 FAILING_FIGURE_WAIT_S = 3
+RENDER_WAIT_S = 30
+MOUSE_PAUSE_S = 0.04
 
 
 def _free_port() -> int:
@@ -330,6 +335,24 @@ _KERNEL_JS = f"""
 }}
 """
 
+# Code run in the kernel through the panel's kernel connection, its stdout collected.
+_KERNEL_EXEC_JS = f"""
+async ([path, code]) => {{
+  const panel = ({_PANEL_JS})(path);
+  const kernel = panel.sessionContext.session.kernel;
+  const future = kernel.requestExecute({{code, silent: false, store_history: false}});
+  let stdout = '', error = '';
+  future.onIOPub = msg => {{
+    const t = msg.header.msg_type;
+    if (t === 'stream' && msg.content.name === 'stdout') stdout += msg.content.text;
+    if (t === 'stream' && msg.content.name === 'stderr') error += msg.content.text;
+    if (t === 'error') error += msg.content.ename + ': ' + msg.content.evalue;
+  }};
+  await future.done;
+  return {{stdout, error}};
+}}
+"""
+
 _CELLS_JS = f"""
 (path) => {{
   const panel = ({_PANEL_JS})(path);
@@ -481,6 +504,20 @@ _VALUE_JS = """
 """
 
 
+# A slider found by its label: the readout text and the knob's aria-valuenow.
+_SLIDER_JS = """
+(el, label) => {
+  for (const w of el.querySelectorAll('.widget-slider')) {
+    const l = w.querySelector('.widget-label');
+    if (!l || l.innerText.replace(/[\\u200b\\s]+/g, ' ').trim() !== label) continue;
+    const r = w.querySelector('.widget-readout'), k = w.querySelector('.noUi-handle');
+    return {readout: r ? r.innerText.trim() : null,
+            knob: k ? k.getAttribute('aria-valuenow') : null};
+  }
+  return null;
+}
+"""
+
 _DISABLED_JS = """
 (w) => w.querySelector('[disabled], .noUi-target[disabled]') !== null
     || w.matches('[disabled]')
@@ -604,6 +641,14 @@ class NotebookPage:
             self.path,
         )
 
+    def kernel_eval(self, code: str) -> str:
+        """Run ``code`` in the notebook's kernel, outside any cell (nothing is shown in the
+        notebook), and return what it printed; a Python error raises AssertionError."""
+        out = self.page.evaluate(_KERNEL_EXEC_JS, [self.path, code])
+        if out["error"]:
+            raise AssertionError(f"kernel code failed: {out['error']}\n{code}")
+        return out["stdout"]
+
     def close(self) -> None:
         """Shut the kernel down and drop the tab unsaved (the served file stays as it was)."""
         self.shutdown_kernel()
@@ -662,6 +707,31 @@ class NotebookPage:
 
     def controls(self, fig) -> dict:
         return fig.evaluate(_CONTROLS_JS)
+
+    def slider_reading(self, fig, label: str) -> dict | None:
+        """What the slider labelled ``label`` shows: its readout and its knob's value."""
+        return fig.evaluate(_SLIDER_JS, label)
+
+    # -- the mouse on a canvas ----------------------------------------------------------------
+    def canvas_box(self, fig) -> dict:
+        """The figure's ipympl canvas, scrolled into view: its box in viewport CSS pixels."""
+        canvas = fig.locator("canvas").first
+        canvas.scroll_into_view_if_needed()
+        return canvas.bounding_box()
+
+    def mouse_path(self, points, press: bool = True, pause: float = MOUSE_PAUSE_S) -> None:
+        """The pointer to ``points[0]``, the button down (if ``press``), a move to each further
+        point ``pause`` seconds apart, the button up: as a hand drags (viewport CSS pixels)."""
+        mouse = self.page.mouse
+        mouse.move(*points[0])
+        if press:
+            mouse.down()
+        for p in points[1:]:
+            time.sleep(pause)
+            mouse.move(*p)
+        if press:
+            time.sleep(pause)
+            mouse.up()
 
     def operate(
         self, fig, control: dict, readout: bool, patience: float = FIGURE_CHANGE_S
@@ -799,3 +869,116 @@ def log_console_text(nb: NotebookPage) -> str:
     panel = nb.page.locator(".jp-LogConsolePanel").first
     panel.wait_for(state="attached")
     return panel.inner_text()
+
+
+# --- one JupyterLab per test module -----------------------------------------------------------
+
+
+def rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def notebook_id(path: Path) -> str:
+    return rel(path).removesuffix(".ipynb")
+
+
+@dataclass
+class Lab:
+    server: LabServer
+    browser: LabBrowser
+    artifacts: Path
+    summary: list[str]
+
+
+def _artifacts_dir(config, name: str) -> Path:
+    """``test-artifacts/<name>`` beside the JUnit report when there is one, else in the repo."""
+    xml = getattr(config.option, "xmlpath", None)
+    base = Path(xml).resolve().parent if xml else ROOT
+    return base / "test-artifacts" / name
+
+
+def _interrupt(signum, _frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def start_lab(request, name: str) -> Lab:
+    """A JupyterLab server and a browser for one test module (call it from a module-scoped
+    fixture); both are stopped when the module is done. Evidence of failures goes to
+    ``test-artifacts/<name>``."""
+    if not CHROMIUM.exists():
+        pytest.fail(f"{CHROMIUM} is missing: run `bash scripts/ensure-chromium`")
+    # A terminated run (a CI time-out sends SIGTERM) still tears the fixtures down.
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _interrupt)
+        request.addfinalizer(lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL))
+    home = Path(tempfile.mkdtemp(prefix="trajgen-lab-"))
+    request.addfinalizer(lambda: shutil.rmtree(home, ignore_errors=True))
+    artifacts = _artifacts_dir(request.config, name)
+    shutil.rmtree(artifacts, ignore_errors=True)  # only this run's evidence stays
+    notebooks = copy_notebooks(home / "notebooks")
+
+    server = LabServer(home, notebooks)
+    request.addfinalizer(server.stop)  # registered first, so it runs after the browser's
+    server.start()
+    browser = LabBrowser(home / "chromium-profile")
+    request.addfinalizer(browser.stop)
+    browser.start()
+
+    summary: list[str] = []
+
+    def write_summary():
+        if summary:
+            artifacts.mkdir(parents=True, exist_ok=True)
+            (artifacts / "operated.txt").write_text("\n".join(summary) + "\n")
+
+    request.addfinalizer(write_summary)
+    return Lab(server, browser, artifacts, summary)
+
+
+@contextmanager
+def opened(lab: Lab, path: Path):
+    """The notebook open in JupyterLab; on failure its evidence is saved; always closed."""
+    blocked_before = len(lab.browser.blocked)
+    name = notebook_id(path).replace("/", "__")
+    nb, failed = None, True
+    try:
+        nb = NotebookPage(lab.browser, lab.server, rel(path))
+        yield nb
+        blocked = lab.browser.blocked[blocked_before:]
+        assert not blocked, f"the page asked for outside resources (blocked): {blocked}"
+        failed = False
+    finally:
+        if failed:
+            lab.artifacts.mkdir(parents=True, exist_ok=True)
+            (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
+            print(f"evidence: {lab.artifacts / name}.{{png,console.txt,cells.json,server.log}}")
+            if nb is not None:
+                nb.save_evidence(lab.artifacts, name)
+            else:
+                (lab.artifacts / f"{name}.console.txt").write_text("\n".join(lab.browser.console))
+        try:
+            if nb is not None:
+                nb.close()
+        except Exception:
+            failed = True
+        if failed:  # the next notebook gets a freshly booted JupyterLab
+            lab.browser.discard_page()
+
+
+def wait_widgets_rendered(nb: NotebookPage) -> list[dict]:
+    """Every widget the kernel displayed is rendered in the page (none left "Loading...")."""
+    deadline = time.monotonic() + RENDER_WAIT_S
+    while True:
+        cells = nb.cells()
+        pending = []
+        for c in cells:
+            wanted = sum(
+                "application/vnd.jupyter.widget-view+json" in o["mimes"] for o in c["outputs"]
+            )
+            if c["widget_views"] < wanted or "Error displaying widget" in c["shown_text"]:
+                pending.append(f"cell {c['index'] + 1}: {c['shown_text'].strip()[:200]!r}")
+        if not pending:
+            return cells
+        if time.monotonic() > deadline:
+            raise AssertionError(f"widgets not rendered in the page: {pending}")
+        time.sleep(0.2)

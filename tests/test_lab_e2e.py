@@ -17,24 +17,19 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import signal
-import tempfile
 import time
-from contextlib import contextmanager
-from dataclasses import dataclass
 from functools import cache
-from pathlib import Path
 
 import pytest
 from lab_helpers import (
-    CHROMIUM,
     ROOT,
-    LabBrowser,
-    LabServer,
-    NotebookPage,
-    copy_notebooks,
+    Lab,
     log_console_text,
+    notebook_id,
+    opened,
+    rel,
+    start_lab,
+    wait_widgets_rendered,
 )
 
 CHAPTERS = sorted(ROOT.glob("chapters/*.ipynb"))
@@ -46,7 +41,6 @@ STUB_TAG = "raises-exception"
 # autograder.check prints "Question 1.2 (cubic_coeffs): not done yet - ..." for an unfinished
 # answer; a self-check cell is one that calls check("<question id>", ...).
 CHECK_CALL = re.compile(r"""\bcheck\(\s*["']([^"']+)["']""")
-RENDER_WAIT_S = 30
 
 
 @cache
@@ -64,95 +58,11 @@ def interactive_figures() -> frozenset[str]:
     return frozenset(names)
 
 
-def _rel(path: Path) -> str:
-    return path.relative_to(ROOT).as_posix()
-
-
-def _id(path: Path) -> str:
-    return _rel(path).removesuffix(".ipynb")
-
-
-@dataclass
-class Lab:
-    server: LabServer
-    browser: LabBrowser
-    artifacts: Path
-    summary: list[str]
-
-
-def _artifacts_dir(config) -> Path:
-    """``test-artifacts/lab`` beside the JUnit report when there is one, else in the repo."""
-    xml = getattr(config.option, "xmlpath", None)
-    base = Path(xml).resolve().parent if xml else ROOT
-    return base / "test-artifacts" / "lab"
-
-
-def _interrupt(signum, _frame):
-    raise KeyboardInterrupt(f"signal {signum}")
-
-
 # Module scope: Playwright's sync API keeps an asyncio loop marked running while it is open,
 # which later tests (and the figures' Throttle) would take for a kernel's event loop.
 @pytest.fixture(scope="module")
 def lab(request) -> Lab:
-    if not CHROMIUM.exists():
-        pytest.fail(f"{CHROMIUM} is missing: run `bash scripts/ensure-chromium`")
-    # A terminated run (a CI time-out sends SIGTERM) still tears the fixtures down.
-    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
-        signal.signal(signal.SIGTERM, _interrupt)
-        request.addfinalizer(lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL))
-    home = Path(tempfile.mkdtemp(prefix="trajgen-lab-"))
-    request.addfinalizer(lambda: shutil.rmtree(home, ignore_errors=True))
-    artifacts = _artifacts_dir(request.config)
-    shutil.rmtree(artifacts, ignore_errors=True)  # only this run's evidence stays
-    notebooks = copy_notebooks(home / "notebooks")
-
-    server = LabServer(home, notebooks)
-    request.addfinalizer(server.stop)  # registered first, so it runs after the browser's
-    server.start()
-    browser = LabBrowser(home / "chromium-profile")
-    request.addfinalizer(browser.stop)
-    browser.start()
-
-    summary: list[str] = []
-
-    def write_summary():
-        if summary:
-            artifacts.mkdir(parents=True, exist_ok=True)
-            (artifacts / "operated.txt").write_text("\n".join(summary) + "\n")
-
-    request.addfinalizer(write_summary)
-    return Lab(server, browser, artifacts, summary)
-
-
-@contextmanager
-def opened(lab: Lab, path: Path):
-    """The notebook open in JupyterLab; on failure its evidence is saved; always closed."""
-    blocked_before = len(lab.browser.blocked)
-    name = _id(path).replace("/", "__")
-    nb, failed = None, True
-    try:
-        nb = NotebookPage(lab.browser, lab.server, _rel(path))
-        yield nb
-        blocked = lab.browser.blocked[blocked_before:]
-        assert not blocked, f"the page asked for outside resources (blocked): {blocked}"
-        failed = False
-    finally:
-        if failed:
-            lab.artifacts.mkdir(parents=True, exist_ok=True)
-            (lab.artifacts / f"{name}.server.log").write_text(lab.server.log())
-            print(f"evidence: {lab.artifacts / name}.{{png,console.txt,cells.json,server.log}}")
-            if nb is not None:
-                nb.save_evidence(lab.artifacts, name)
-            else:
-                (lab.artifacts / f"{name}.console.txt").write_text("\n".join(lab.browser.console))
-        try:
-            if nb is not None:
-                nb.close()
-        except Exception:
-            failed = True
-        if failed:  # the next notebook gets a freshly booted JupyterLab
-            lab.browser.discard_page()
+    return start_lab(request, "lab")
 
 
 def _cell_problems(cells: list[dict], allow_stub_errors: bool) -> list[str]:
@@ -180,26 +90,7 @@ def _cell_problems(cells: list[dict], allow_stub_errors: bool) -> list[str]:
     return problems
 
 
-def _wait_widgets_rendered(nb: NotebookPage) -> list[dict]:
-    """Every widget the kernel displayed is rendered in the page (none left "Loading...")."""
-    deadline = time.monotonic() + RENDER_WAIT_S
-    while True:
-        cells = nb.cells()
-        pending = []
-        for c in cells:
-            wanted = sum(
-                "application/vnd.jupyter.widget-view+json" in o["mimes"] for o in c["outputs"]
-            )
-            if c["widget_views"] < wanted or "Error displaying widget" in c["shown_text"]:
-                pending.append(f"cell {c['index'] + 1}: {c['shown_text'].strip()[:200]!r}")
-        if not pending:
-            return cells
-        if time.monotonic() > deadline:
-            raise AssertionError(f"widgets not rendered in the page: {pending}")
-        time.sleep(0.2)
-
-
-@pytest.mark.parametrize("path", CHAPTERS, ids=_id)
+@pytest.mark.parametrize("path", CHAPTERS, ids=notebook_id)
 def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
     with opened(lab, path) as nb:
         t0 = time.monotonic()
@@ -209,9 +100,9 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
         t2 = time.monotonic()
         cells = nb.cells()
         problems = _cell_problems(cells, allow_stub_errors=False)
-        assert not problems, f"{_rel(path)}:\n" + "\n".join(problems)
-        assert finished, f"{_rel(path)}: Run All did not finish"
-        cells = _wait_widgets_rendered(nb)
+        assert not problems, f"{rel(path)}:\n" + "\n".join(problems)
+        assert finished, f"{rel(path)}: Run All did not finish"
+        cells = wait_widgets_rendered(nb)
 
         figures = nb.figures()
         # Each cell that builds an interactive figure shows one in the page, and every widget
@@ -227,13 +118,13 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
                 missing.append(f"cell {c['index'] + 1} calls {called} but shows no figure")
             if c["widget_views"] > shown:
                 missing.append(f"cell {c['index'] + 1} shows a widget without a picture")
-        assert not missing, f"{_rel(path)}:\n" + "\n".join(missing)
+        assert not missing, f"{rel(path)}:\n" + "\n".join(missing)
 
         reports, failures = nb.work_figures(figures, cells)
 
         t3 = time.monotonic()
         lines = [
-            f"{_rel(path)}: {len(reports)} figure(s) "
+            f"{rel(path)}: {len(reports)} figure(s) "
             f"[open to idle kernel {t1 - t0:.1f} s, run all {t2 - t1:.1f} s, "
             f"figures {t3 - t2:.1f} s]"
         ]
@@ -249,10 +140,10 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
             failures.append(f"the log console holds an error:\n{logged[-3000:]}")
         after = _cell_problems(nb.cells(), allow_stub_errors=False)
         failures += [f"after working the figures: {p}" for p in after]
-        assert not failures, f"{_rel(path)}:\n" + "\n".join(failures)
+        assert not failures, f"{rel(path)}:\n" + "\n".join(failures)
 
 
-@pytest.mark.parametrize("path", EXERCISES, ids=_id)
+@pytest.mark.parametrize("path", EXERCISES, ids=notebook_id)
 def test_exercise_untouched_shows_not_done_feedback(lab, path):
     with opened(lab, path) as nb:
         nb.open()
@@ -278,7 +169,7 @@ def test_exercise_untouched_shows_not_done_feedback(lab, path):
                         f"it shows {shown.strip()[:500]!r}"
                     )
         summary = (
-            f"{_rel(path)}: {len(checks)} self-check cell(s) "
+            f"{rel(path)}: {len(checks)} self-check cell(s) "
             f"({', '.join(q for c in checks for q in CHECK_CALL.findall(c['source']))}) "
             f"show 'not done yet'; {len(stubs)} stub cell(s), "
             f"{sum(any(o['ename'] == 'NotImplementedError' for o in c['outputs']) for c in stubs)}"
@@ -286,7 +177,7 @@ def test_exercise_untouched_shows_not_done_feedback(lab, path):
         )
         lab.summary.append(summary)
         print(summary)
-        assert not problems, f"{_rel(path)}:\n" + "\n".join(problems)
+        assert not problems, f"{rel(path)}:\n" + "\n".join(problems)
 
 
 def test_every_interactive_figure_is_shown_by_a_chapter():
@@ -313,5 +204,5 @@ def test_served_notebooks_are_copies_and_the_committed_ones_stay_clean(lab):
             for i, c in enumerate(nb["cells"])
             if c["cell_type"] == "code" and (c.get("outputs") or c.get("execution_count"))
         ]
-        assert not dirty, f"{_rel(path)} has outputs in cells {dirty}"
-        assert (served / _rel(path)).exists()
+        assert not dirty, f"{rel(path)} has outputs in cells {dirty}"
+        assert (served / rel(path)).exists()
