@@ -1,7 +1,9 @@
 """Figures under a dragging hand: one update versus re-creating the figure, and a burst.
 
 Every interactive figure (each subclass of ``InteractiveFigure``) is measured the same way, in
-this process with the Agg renderer and the same PNG encoding the kernel uses.
+this process with the Agg renderer and the same PNG encoding the kernel uses. A figure with
+handles is also dragged on its ipympl canvas: mouse messages as the page sends them, through
+ipympl's own handler, each draw sending its changed pixels as in JupyterLab.
 """
 
 from __future__ import annotations
@@ -96,6 +98,70 @@ def burst(fig: InteractiveFigure, naive: bool, n: int = 60, rate: float = 60.0):
     return latency, len(drawn)
 
 
+def _gesture(fig: InteractiveFigure, n: int):
+    """Pointer positions [canvas px, from the bottom left] of a drag: the first handle pressed
+    and moved right by 2 px a move; or, for a figure without handles (the flatness explorer),
+    a hover along its curve. Returns (press point or None, n move points)."""
+    if fig.drag.handles:
+        x, y = fig.drag.handles[0].pixel(fig.params)
+        return (x, y), [(x + 2.0 * i, y) for i in range(1, n + 1)]
+    curve = fig.ax.transData.transform(fig.frame["path"])
+    idx = np.linspace(len(curve) // 4, 3 * len(curve) // 4, n).round().astype(int)
+    return None, [tuple(curve[i] + 2.0) for i in idx]
+
+
+def drag_burst(fig: InteractiveFigure, naive: bool, n: int = 60, rate: float = 60.0):
+    """``n`` mouse moves at ``rate`` per second on the figure's canvas, as comm messages from
+    the page arrive: ipympl's handler turns them into canvas events. ``naive`` redraws on every
+    move instead of through the throttle. Returns (seconds from the arrival of the last move
+    until it is drawn, number of draws, median seconds per draw)."""
+    canvas = fig.fig.canvas
+    height = canvas.get_renderer().height
+    press, moves = _gesture(fig, n)
+    drawn, durations = [], []
+
+    def draw():
+        t0 = time.perf_counter()
+        fig.redraw()
+        durations.append(time.perf_counter() - t0)
+        drawn.append((time.perf_counter(), fig.params))
+
+    def send(kind, x, y, buttons):
+        # what ipympl's page sends: y from the top, JS button numbers
+        msg = {"type": kind, "x": x, "y": height - y, "button": 0, "buttons": buttons}
+        canvas.handle_event({**msg, "modifiers": [], "guiEvent": None})
+
+    fig.throttle._draw = draw
+    if naive:
+        fig.throttle.request = draw  # the naive figure: one draw per mouse event
+    held = int(press is not None)
+
+    async def deliver():
+        loop = asyncio.get_running_loop()
+        to_perf = time.perf_counter() - loop.time()
+        if press:
+            send("button_press", *press, 1)
+        start = loop.time() + 0.05
+        for i, (x, y) in enumerate(moves):
+            loop.call_at(start + i / rate, send, "motion_notify", x, y, held)
+        last = start + (n - 1) / rate
+        await asyncio.sleep(last + 0.001 - loop.time())  # wakes after every move is handled
+        target = fig.params
+        while not drawn or drawn[-1][1] != target:
+            await asyncio.sleep(0.002)
+        shown = next(t for t, p in drawn if p == target)
+        return shown - (last + to_perf)
+
+    try:
+        latency = asyncio.run(deliver())
+    finally:
+        if press:
+            send("button_release", *moves[-1], 0)
+        vars(fig.throttle).pop("request", None)  # the class' method again
+        fig.throttle._draw = fig.redraw
+    return latency, len(drawn), float(np.median(durations))
+
+
 def run() -> list[dict]:
     rows = []
     for cls in figure_classes():
@@ -136,4 +202,30 @@ def run() -> list[dict]:
                 "met": lat <= med + 0.05 and draws <= 1 + 1.0 / med,
             }
         )
+        if cls.handled_directly():
+            rows.append(drag_row(cls))
     return rows
+
+
+def drag_row(cls) -> dict:
+    """A drag on the ipympl canvas: throttled (median of 3) against a redraw per mouse move."""
+    gc.collect()
+    figs = [cls(draggable=True) for _ in range(4)]
+    runs = [drag_burst(f, naive=False) for f in figs[:3]]
+    lat, draws = float(np.median([r[0] for r in runs])), max(r[1] for r in runs)
+    nlat, ndraws, per_draw = drag_burst(figs[3], naive=True)
+    handles = figs[0].drag.handles
+    what = f"drag of `{handles[0].name}`" if handles else "hover on the curve"
+    seconds = 1.0  # the 60 moves at 60/s
+    return {
+        "group": "figures",
+        "what": f"{cls.__name__}: {what}, 60 mouse moves at 60/s on the ipympl canvas, "
+        "final position shown after (median of 3)",
+        "value": f"{lat * 1e3:.0f} ms, {draws} draws",
+        "baseline": f"naive redraw per move: {nlat * 1e3:.0f} ms, {ndraws} draws "
+        f"({per_draw * 1e3:.0f} ms each)",
+        "ratio": nlat / max(lat, 1e-3),
+        "target": f"<= one update + 50 ms ({(per_draw + 0.05) * 1e3:.0f} ms), "
+        "<= 1 draw per update time",
+        "met": lat <= per_draw + 0.05 and draws <= 1 + seconds / per_draw,
+    }
