@@ -304,6 +304,8 @@ class InteractiveFigure:
         self.readout = W.HTML()
         self.note = W.HTML(NO_DRAG_NOTE if self.direct and not live else "")
         self.blitter = Blitter(self.fig)
+        if self.drag is not None:
+            self.blitter.expect_moving(a for h in handles for a in h.artists)
         self.throttle = Throttle(self.redraw)
         self.redraw()
         # The layout solver dominates a draw; solve it once for the first frame, then keep it.

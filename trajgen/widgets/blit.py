@@ -78,6 +78,12 @@ class Blitter:
         self.full_draws = self.fast_draws = 0
         fig.canvas.mpl_connect("draw_event", self._on_draw)
 
+    def expect_moving(self, artists) -> None:
+        """Treat ``artists`` as moving from the start (handles under the mouse), so that their
+        first change does not cost a whole draw."""
+        self._moving |= set(artists)
+        self._background = None  # the next render plans its overlay with them
+
     def _on_draw(self, _event) -> None:
         if not self._drawing:  # someone else drew: stale flags were reset behind our back
             self._background = None
