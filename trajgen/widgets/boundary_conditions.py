@@ -167,5 +167,8 @@ class BoundaryConditions(InteractiveFigure):
 
 
 def boundary_conditions(**params) -> BoundaryConditions:
-    """The chapter-1 figure; keyword arguments set initial control values."""
+    """The chapter-1 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return BoundaryConditions(**params)

@@ -272,5 +272,8 @@ class FlatnessExplorer(InteractiveFigure):
 
 
 def flatness_explorer(**params) -> FlatnessExplorer:
-    """The chapter-4 figure; keyword arguments set initial control values."""
+    """The chapter-4 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return FlatnessExplorer(**params)

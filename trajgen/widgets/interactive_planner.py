@@ -298,5 +298,8 @@ class InteractivePlanner(InteractiveFigure):
 
 
 def interactive_planner(**params) -> InteractivePlanner:
-    """The chapter-8 figure; keyword arguments set initial control values."""
+    """The chapter-8 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return InteractivePlanner(**params)

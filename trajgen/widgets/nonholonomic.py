@@ -184,5 +184,8 @@ def _fmt(value: float) -> str:
 
 
 def nonholonomic(**params) -> Nonholonomic:
-    """The chapter-3 figure; keyword arguments set initial control values."""
+    """The chapter-3 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return Nonholonomic(**params)

@@ -151,5 +151,8 @@ class TimeScaling(InteractiveFigure):
 
 
 def time_scaling(**params) -> TimeScaling:
-    """The chapter-6 figure; keyword arguments set initial control values."""
+    """The chapter-6 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return TimeScaling(**params)
