@@ -54,7 +54,7 @@ print(_json.dumps({{
     "size": [float(v) for v in _f.fig.bbox.size],
     "params": _f.params,
     "controls": {{k: [w.description, getattr(w, "readout_format", ""),
-                     getattr(w, "min", None), getattr(w, "max", None)]
+                     getattr(w, "min", None), getattr(w, "max", None), getattr(w, "step", None)]
                  for k, w in _f.controls.items()}},
     "handles": {{h.name: {{"dot": [float(v) for v in h.dot.get_xydata()[0]],
                           "axes": list(_f.fig.axes).index(h.ax)}}
@@ -158,7 +158,7 @@ def _path(start, travel, steps=STEPS):
 
 def _in_range(values, controls) -> bool:
     for name, v in values.items():
-        _, _, lo, hi = controls[name]
+        _, _, lo, hi, _ = controls[name]
         if lo is not None and not lo <= v <= hi:
             return False
     return True
@@ -216,15 +216,15 @@ def check_handle_drag(fig: Figure, name: str) -> list[str]:
                 f"{name}: {control} = {got:.4g} after the drag, the drag implies {value:.4g} "
                 f"(off by {abs(off):.3g}, allowed {tol:.3g})"
             )
-        label, fmt, _, _ = after["controls"][control]
+        label, fmt, _, _, step = after["controls"][control]
         reading = fig.nb.slider_reading(fig.el, label)
         if reading is None:
             problems.append(f"{name}: no slider labelled {label!r}")
             continue
-        step = 10.0 ** -_decimals(fmt)
-        for what in ("readout", "knob"):
+        # the readout rounds to its format; the knob sits on the slider's step
+        for what, unit in (("readout", 10.0 ** -_decimals(fmt)), ("knob", step)):
             shown = reading[what]
-            if shown is None or abs(_number(shown) - got) > step / 2 + 1e-9:
+            if shown is None or abs(_number(shown) - got) > unit / 2 + 1e-9:
                 problems.append(
                     f"{name}: the {label!r} slider's {what} shows {shown}, the model has {got:.4g}"
                 )

@@ -94,6 +94,32 @@ def test_a_slider_moves_the_handles_drawn_on_the_canvas(factory):
         assert h.dot.get_xydata()[0][0] == pytest.approx(w.value)
 
 
+def test_the_page_rounding_a_dragged_slider_to_its_step_does_not_undo_the_drag():
+    # A continuously updating slider in the page rounds a value set by the kernel to its step
+    # and sends that back, late. Emulate that page: while a drag sets the values, the sliders
+    # must not be continuous, so nothing comes back; afterwards they are again.
+    fig = live("boundary_conditions")
+    echoes = []
+
+    def page(change):
+        w = change["owner"]
+        if w.continuous_update and not replaying:
+            echoes.append((w, round(change["new"] / w.step) * w.step))
+
+    replaying = False
+    for w in fig.controls.values():
+        w.observe(page, names="value")
+    h = handle(fig, "start_heading")
+    drag(fig, h.pixel(fig.params), (25.0, 12.0))
+    want = fig.params["start_theta"]
+    assert want % 5 != 0  # off the slider's 5° grid
+    replaying = True
+    for w, value in echoes:  # what the page sent back arrives now
+        w.value = value
+    assert fig.params["start_theta"] == want and not echoes
+    assert all(w.continuous_update for w in fig.controls.values() if hasattr(w, "step"))
+
+
 def test_only_a_press_inside_a_hit_area_grabs_and_the_nearest_handle_wins():
     fig = live("nonholonomic", p1x=2.0, p1y=0.0, p2x=2.4, p2y=0.0)
     p1, p2 = handle(fig, "P1"), handle(fig, "P2")

@@ -285,6 +285,7 @@ class InteractiveFigure:
         self.dragging = False  # a handle is being dragged: views hold still under the hand
         self.drag_note = ""  # why the last drag stopped short, for the readout
         self._batch = False
+        self._quiet: set[str] = set()  # sliders apply(pointer=True) stopped from sending
         self.direct = self.handled_directly()
         live = self.direct and (drag_available() if draggable is None else draggable)
         self.live = live
@@ -388,20 +389,36 @@ class InteractiveFigure:
             readout += f"<br><b>{html.escape(self.drag_note)}</b>"
         self.readout.value = readout
 
-    def apply(self, values: dict) -> bool:
+    def apply(self, values: dict, pointer: bool = False) -> bool:
         """Set several controls without drawing (the caller requests one draw for all);
-        returns whether any value changed."""
+        returns whether any value changed.
+
+        ``pointer``: the values come from the mouse (a handle, a hover). A slider that updates
+        continuously rounds a value set from here to its step and sends that back, which
+        would fight the pointer (a late rounded value undoes a newer one); so these sliders
+        stop sending until :meth:`release_sliders`, and show the values as they are.
+        """
         changed = False
         self._batch = True
         try:
             for name, value in values.items():
                 w = self.controls[name]
+                if pointer and getattr(w, "continuous_update", False):
+                    w.continuous_update = False
+                    self._quiet.add(name)
                 before = w.value
                 w.value = value
                 changed |= w.value != before
         finally:
             self._batch = False
         return changed
+
+    def release_sliders(self) -> None:
+        """The pointer is done (button up, or off the figure): the sliders that
+        :meth:`apply` quietened update continuously again."""
+        for name in self._quiet:
+            self.controls[name].continuous_update = True
+        self._quiet.clear()
 
     def set(self, **values) -> None:
         """Set several controls at once and draw once (what a person does, in code)."""

@@ -107,7 +107,7 @@ class FlatnessExplorer(InteractiveFigure):
         i = int(np.argmin(d))
         if d[i] > HOVER_PX:
             return Cursors.SELECT_REGION  # a crosshair: pressing here draws
-        if self.apply({"t": float(self.frame["series"]["t"][i])}):
+        if self.apply({"t": float(self.frame["series"]["t"][i])}, pointer=True):
             self.drag_note = ""
             self.throttle.request()
         return Cursors.HAND

@@ -227,6 +227,7 @@ class DragController:
                 self.move_to(event.x, event.y)
             self.active = None
             self.figure.dragging = False
+            self.figure.release_sliders()
             self._hover(event)
             self.figure.throttle.request()  # refit what a drag held still
         elif self.gesture:
@@ -234,7 +235,10 @@ class DragController:
             self.figure.free_release(event)
 
     def on_leave(self, event) -> None:
-        if self.active is None and not self.gesture and self.hovered is not None:
+        if self.active is not None or self.gesture:
+            return  # the button may come up back on the canvas
+        self.figure.release_sliders()  # a hover may have set them
+        if self.hovered is not None:
             self.hovered = None
             self._set_cursor(Cursors.POINTER)
             self.figure.throttle.request()
@@ -265,7 +269,7 @@ class DragController:
 
     def _show(self, values: dict, note: str) -> None:
         """Set the controls in one batch and redraw once, if anything (or the note) changed."""
-        changed = self.figure.apply(values)
+        changed = self.figure.apply(values, pointer=True)
         if changed or note != self.figure.drag_note:
             self.figure.drag_note = note
             self.figure.throttle.request()
