@@ -114,17 +114,17 @@ def drag_burst(fig: InteractiveFigure, naive: bool, n: int = 60, rate: float = 6
     """``n`` mouse moves at ``rate`` per second on the figure's canvas, as comm messages from
     the page arrive: ipympl's handler turns them into canvas events. ``naive`` redraws on every
     move instead of through the throttle. Returns (seconds from the arrival of the last move
-    until it is drawn, number of draws, median seconds per draw)."""
+    until it is drawn, the draws from the first move until then, and their durations [s]).
+    The press (and its draw, the first since the figure was built) comes before the moves."""
     canvas = fig.fig.canvas
     height = canvas.get_renderer().height
     press, moves = _gesture(fig, n)
-    drawn, durations = [], []
+    drawn, durations = [], []  # (start, end, params) of each draw; seconds per draw
 
     def draw():
         t0 = time.perf_counter()
         fig.redraw()
-        durations.append(time.perf_counter() - t0)
-        drawn.append((time.perf_counter(), fig.params))
+        drawn.append((t0, time.perf_counter(), fig.params))
 
     def send(kind, x, y, buttons):
         # what ipympl's page sends: y from the top, JS button numbers
@@ -147,19 +147,21 @@ def drag_burst(fig: InteractiveFigure, naive: bool, n: int = 60, rate: float = 6
         last = start + (n - 1) / rate
         await asyncio.sleep(last + 0.001 - loop.time())  # wakes after every move is handled
         target = fig.params
-        while not drawn or drawn[-1][1] != target:
+        while not drawn or drawn[-1][2] != target:
             await asyncio.sleep(0.002)
-        shown = next(t for t, p in drawn if p == target)
-        return shown - (last + to_perf)
+        end = next(e for _, e, p in drawn if p == target)
+        burst = [(b, e) for b, e, _ in drawn if start + to_perf <= e <= end]
+        durations.extend(e - b for b, e in burst)
+        return end - (last + to_perf), len(burst)
 
     try:
-        latency = asyncio.run(deliver())
+        latency, draws = asyncio.run(deliver())
     finally:
         if press:
             send("button_release", *moves[-1], 0)
         vars(fig.throttle).pop("request", None)  # the class' method again
         fig.throttle._draw = fig.redraw
-    return latency, len(drawn), float(np.median(durations))
+    return latency, draws, durations
 
 
 def run() -> list[dict]:
@@ -213,7 +215,8 @@ def drag_row(cls) -> dict:
     figs = [cls(draggable=True) for _ in range(4)]
     runs = [drag_burst(f, naive=False) for f in figs[:3]]
     lat, draws = float(np.median([r[0] for r in runs])), max(r[1] for r in runs)
-    nlat, ndraws, per_draw = drag_burst(figs[3], naive=True)
+    per_draw = float(np.median([d for r in runs for d in r[2]]))  # one update, in these drags
+    nlat, ndraws, _ = drag_burst(figs[3], naive=True)
     handles = figs[0].drag.handles
     what = f"drag of `{handles[0].name}`" if handles else "hover on the curve"
     seconds = 1.0  # the 60 moves at 60/s
@@ -222,10 +225,10 @@ def drag_row(cls) -> dict:
         "what": f"{cls.__name__}: {what}, 60 mouse moves at 60/s on the ipympl canvas, "
         "final position shown after (median of 3)",
         "value": f"{lat * 1e3:.0f} ms, {draws} draws",
-        "baseline": f"naive redraw per move: {nlat * 1e3:.0f} ms, {ndraws} draws "
-        f"({per_draw * 1e3:.0f} ms each)",
+        "baseline": f"naive redraw per move: {nlat * 1e3:.0f} ms, {ndraws} draws",
         "ratio": nlat / max(lat, 1e-3),
-        "target": f"<= one update + 50 ms ({(per_draw + 0.05) * 1e3:.0f} ms), "
+        "target": f"<= one update ({per_draw * 1e3:.0f} ms, median) + 50 ms, "
         "<= 1 draw per update time",
-        "met": lat <= per_draw + 0.05 and draws <= 1 + seconds / per_draw,
+        # the moves last a second: at most one draw per update time in it, plus the last
+        "met": lat <= per_draw + 0.05 and draws <= 1 + (seconds + lat) / per_draw,
     }
