@@ -17,6 +17,7 @@ from autograder.authoring.generate import (
     stub_source,
 )
 from autograder.check.compare import decode
+from autograder.check.misconceptions import close
 from autograder.cli import main
 from autograder.exercises import EXERCISES
 
@@ -147,24 +148,32 @@ def test_a_question_without_its_self_check_is_refused():
 def test_public_cases_data_matches_the_reference():
     data = json.loads((ROOT / "autograder" / "data" / "public_cases.json").read_text())["questions"]
     assert set(data) == {q.qid for ex in EXERCISES.values() for q in ex.questions}
-    n = 0
+    n = n_exact = 0
     for ex in EXERCISES.values():
         for q in ex.questions:
             d = data[q.qid]
             if q.kind == "function":
                 assert [c["args"] for c in d["cases"]] == [list(c.args) for c in q.public]
                 for case, stored in zip(q.public, d["cases"]):
-                    for want, got in zip(q.expected(case), stored["expected"]):
-                        np.testing.assert_allclose(decode(got), want, rtol=1e-11, atol=1e-15)
+                    scale = gen.case_scale(stored)
+                    got = decode(stored["expected"])
+                    # This machine's reference agrees within the rounding of the data, and so
+                    # within the question's own tolerance (the self-check passes a correct answer).
+                    for want, value, out in zip(q.expected(case), got, q.outputs):
+                        assert gen.written_close(value, want, scale), (q.qid, case.label)
+                        assert close(value, want, out.tol), (q.qid, case.label)
                         n += 1
-                for case, stored in zip(q.public, d["cases"]):
+                    if q.exact is not None:  # bit for bit the nearest doubles of the exact answer
+                        for value, exact in zip(got, q.expected(case, exact=True)):
+                            assert np.array_equal(value, exact), (q.qid, case.label)
+                            n_exact += 1
                     wrongs = q.wrongs(case)
                     for key, versions in stored["mistakes"].items():
-                        for got in versions:  # each stored version is one the reference gives
+                        for version in versions:  # each stored version is one the reference gives
                             assert any(
                                 all(
-                                    np.allclose(decode(g), w, rtol=1e-11, atol=1e-15)
-                                    for g, w in zip(got, want)
+                                    gen.written_close(g, w, scale)
+                                    for g, w in zip(decode(version), want)
                                 )
                                 for want in wrongs[key]
                             ), (q.qid, case.label, key)
@@ -173,13 +182,81 @@ def test_public_cases_data_matches_the_reference():
                 assert [set(it) for it in d["items"]] == [
                     {"name", "description", "tol", "elementwise", "labels"} for _ in q.items
                 ]
-    assert n > 30
-    # The lesson's own numbers, as stored for the self-check.
-    np.testing.assert_allclose(decode(data["1.2"]["cases"][0]["expected"][0]), [0, 1, 2, -0.75])
-    np.testing.assert_allclose(
-        decode(data["1.3"]["cases"][0]["expected"][0]), [0, 0, 0, 10, -15, 6]
-    )
+    assert n > 30 and n_exact >= 14
+    # The lesson's own numbers, as stored for the self-check: exact where they are rational.
+    assert decode(data["1.2"]["cases"][0]["expected"][0]).tolist() == [0, 1, 2, -0.75]
+    assert decode(data["1.2"]["cases"][1]["expected"][0]).tolist() == [0, 0, 1 / 15, -2 / 675]
+    assert decode(data["1.3"]["cases"][0]["expected"][0]).tolist() == [0, 0, 0, 10, -15, 6]
     # A named mistake stored for the self-check: arctan puts "moving left" in the wrong half.
     left = data["2.1"]["cases"][2]
     assert left["label"] == "moving left and down"
     assert round(decode(left["mistakes"]["atan"][0][0]), 6) == 0.463648
+
+
+def test_no_stored_value_is_floating_point_residue():
+    """A value that is 0 in exact arithmetic is stored as 0, not as what one machine's rounding
+    left (1.4e-17 here, 0.0 there): every nonzero stored value is far above the case's scale
+    times the float epsilon."""
+    data = json.loads(gen.DATA.read_text())["questions"]
+    cases = [c for d in data.values() for c in d.get("cases", [])]
+    for case in cases:
+        scale = gen.case_scale(case)
+        values = np.concatenate(
+            [np.ravel(v) for v in decode([*case["expected"], *case["mistakes"].values()])]
+        )
+        tiny = values[(values != 0) & (np.abs(values) < gen.ZERO * scale)]
+        assert not tiny.size, (case["label"], tiny)
+    assert len(cases) > 15
+
+
+def _data_with(change) -> str:
+    data = json.loads(gen.DATA.read_text())
+    change(data["questions"])
+    return json.dumps(data)
+
+
+def _first_coefficients(questions):
+    return questions["1.2"]["cases"][1]["expected"][0]["__ndarray__"]
+
+
+def test_the_drift_check_allows_the_last_rounded_digit_and_nothing_more():
+    new = gen.DATA.read_text()
+
+    def nudge(relative=0.0, absolute=0.0, index=2):
+        def change(questions):
+            values = _first_coefficients(questions)  # [0, 0, 1/15, -2/675]
+            values[index] = values[index] * (1 + relative) + absolute
+
+        return _data_with(change)
+
+    assert gen.same_data(new, new)
+    # Another machine's rounding: one unit in the 12th digit, or residue where this one wrote 0.
+    assert gen.same_data(nudge(relative=3e-12), new)
+    assert gen.same_data(nudge(absolute=1.4e-17, index=1), new)
+    assert gen.same_data(nudge(absolute=-1.2e-15, index=0), new)
+    # Real changes.
+    assert not gen.same_data(nudge(relative=1e-9), new)
+    assert not gen.same_data(nudge(absolute=1e-9, index=1), new)
+
+    def relabel(questions):
+        questions["1.2"]["cases"][1]["label"] += " (edited)"
+
+    def drop_mistake(questions):
+        questions["1.2"]["cases"][1]["mistakes"].popitem()
+
+    def retype(questions):
+        questions["1.2"]["points"] = "4"
+
+    for change in (relabel, drop_mistake, retype):
+        assert not gen.same_data(_data_with(change), new), change.__name__
+    assert not gen.same_data(None, new) and not gen.same_data("not json", new)
+
+
+def test_generate_leaves_data_alone_that_differs_only_in_rounding(tmp_path):
+    data = tmp_path / "public_cases.json"
+    other_machine = _data_with(
+        lambda questions: _first_coefficients(questions).__setitem__(1, 1.38777878078e-17)
+    )
+    data.write_text(other_machine)
+    written = {w.path.name: w.changed for w in gen.generate(exercises=tmp_path, data=data)}
+    assert written["public_cases.json"] is False and data.read_text() == other_machine

@@ -11,6 +11,15 @@ self-check (which cannot import the reference). The by-hand answers are not stor
 on the student's numbers, and the self-check computes them with the exercise's own numpy
 computation.
 
+The data does not depend on one machine's floating-point rounding. Where a question has an exact
+reference (:mod:`autograder.authoring.rational`), its expected values are the nearest doubles of
+the exact answers. Every other value is rounded to :data:`DIGITS` significant digits, and a
+magnitude below :data:`ZERO` times the case's scale (the largest magnitude among its arguments,
+expected values and the named mistakes' results) is written as 0. Every machine then writes the
+same bytes, but for a value that happens to lie within rounding error of a boundary of the last
+digit: the drift check (``generate --check``) compares structure and text exactly and numbers
+within what the rounding allows (:func:`same_data`).
+
 Nothing is ever written into ``solutions/``.
 """
 
@@ -24,7 +33,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
+import numpy as np
 
+from ..check.compare import decode
 from ..check.kernel_side import encode
 from ..check.misconceptions import close
 from ..exercises import EXERCISES
@@ -34,6 +45,11 @@ ROOT = Path(__file__).resolve().parents[2]
 SOLUTIONS = ROOT / "solutions"
 EXERCISES_DIR = ROOT / "exercises"
 DATA = Path(__file__).resolve().parents[1] / "data" / "public_cases.json"
+
+#: Significant digits of a value computed in floating point.
+DIGITS = 12
+#: Magnitudes below ZERO times the case's scale are rounding residue and are written as 0.
+ZERO = 1e-12
 
 BEGIN, END, HINT = "### BEGIN SOLUTION", "### END SOLUTION", "### HINT:"
 TAG = "raises-exception"
@@ -197,19 +213,48 @@ def exercise_notebook(solution: nbformat.NotebookNode, name: str) -> nbformat.No
     return nb
 
 
-def _case_mistakes(q: FunctionQuestion, case, expected) -> dict:
-    """The results of the named mistakes on a public case, where they differ from the right."""
-    out = {}
+def magnitude(*values) -> float:
+    """The largest finite magnitude among numbers, lists and arrays (0 for none)."""
+    found = [
+        np.abs(a[np.isfinite(a)]).max(initial=0.0)
+        for a in (np.asarray(v, dtype=float).ravel() for v in _numbers(values))
+    ]
+    return float(max(found, default=0.0))
+
+
+def _numbers(value):
+    if isinstance(value, list | tuple):
+        for v in value:
+            yield from _numbers(v)
+    elif isinstance(value, np.ndarray) or (
+        isinstance(value, int | float) and not isinstance(value, bool)
+    ):
+        yield value
+
+
+def _case_data(q: FunctionQuestion, case) -> dict:
+    """One public case: its call, expected values and the named mistakes' results on it (where
+    they differ from the right ones), written as the module docstring says."""
+    expected = q.expected(case)
     tols = [o.tol for o in q.outputs]
-    for key, versions in q.wrongs(case).items():
-        kept = [
-            [encode(rounded(c)) for c in v]
-            for v in versions
-            if any(not close(w, e, t) for w, e, t in zip(v, expected, tols))
-        ]
-        if kept:
-            out[key] = kept
-    return out
+    mistakes = {
+        key: kept
+        for key, versions in q.wrongs(case).items()
+        if (kept := [v for v in versions if not all(map(close, v, expected, tols))])
+    }
+    zero = ZERO * magnitude(case.args, expected, list(mistakes.values()))
+
+    def written(values):
+        return [encode(rounded(v, DIGITS, zero)) for v in values]
+
+    return {
+        **case.to_json(),
+        "call": case.call_text(q.name),
+        "expected": (
+            [encode(e) for e in q.expected(case, exact=True)] if q.exact else written(expected)
+        ),
+        "mistakes": {key: [written(v) for v in kept] for key, kept in mistakes.items()},
+    }
 
 
 def public_data() -> dict:
@@ -222,15 +267,7 @@ def public_data() -> dict:
                 d["name"], d["signature"] = q.name, q.signature
                 d["isolate"] = dict(q.isolate)
                 d["outputs"] = [{"name": o.name, "tol": o.tol.to_json()} for o in q.outputs]
-                d["cases"] = [
-                    {
-                        **c.to_json(),
-                        "call": c.call_text(q.name),
-                        "expected": [encode(rounded(e)) for e in q.expected(c)],
-                        "mistakes": _case_mistakes(q, c, q.expected(c)),
-                    }
-                    for c in q.public
-                ]
+                d["cases"] = [_case_data(q, c) for c in q.public]
             else:
                 d["items"] = [
                     {
@@ -244,6 +281,53 @@ def public_data() -> dict:
                 ]
             questions[q.qid] = d
     return {"format": 2, "written_by": "python -m autograder generate", "questions": questions}
+
+
+def case_scale(case: dict) -> float:
+    """The scale of a written public case: the largest magnitude among its numbers."""
+    return magnitude(
+        case["args"], decode(case["expected"]), decode(list(case["mistakes"].values()))
+    )
+
+
+def written_close(a, b, scale: float) -> bool:
+    """Whether two writings of a value agree within the rounding of the data: one unit in the
+    last of :data:`DIGITS` significant digits, or :data:`ZERO` times ``scale`` (a value that one
+    machine writes as 0). Nested lists or arrays compare elementwise; NaN agrees with NaN."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        return False
+    with np.errstate(invalid="ignore"):
+        allowed = 10.0 ** (1 - DIGITS) * np.maximum(np.abs(a), np.abs(b)) + ZERO * scale
+        ok = (a == b) | (np.abs(a - b) <= allowed) | (np.isnan(a) & np.isnan(b))
+    return bool(ok.all())
+
+
+def _agree(old, new, scale: float = 0.0) -> bool:
+    """Same structure and text, numbers within :func:`written_close` (scaled per public case)."""
+    if isinstance(new, dict):
+        if not isinstance(old, dict) or old.keys() != new.keys():
+            return False
+        if "args" in new and "expected" in new:
+            scale = case_scale(new)
+        return all(_agree(old[k], new[k], scale) for k in new)
+    if isinstance(new, list):
+        return (
+            isinstance(old, list)
+            and len(old) == len(new)
+            and all(_agree(o, n, scale) for o, n in zip(old, new))
+        )
+    if type(new) in (int, float):
+        return type(old) in (int, float) and written_close(old, new, scale)
+    return type(old) is type(new) and old == new
+
+
+def same_data(old_text: str | None, new_text: str) -> bool:
+    """Whether the public data ``old_text`` is what ``new_text`` holds, up to its rounding."""
+    try:
+        return old_text is not None and _agree(json.loads(old_text), json.loads(new_text))
+    except ValueError:  # not JSON
+        return False
 
 
 def render_data() -> str:
@@ -277,7 +361,9 @@ def generate(
     written = []
     for path, text in targets:
         old = path.read_text(encoding="utf-8") if path.exists() else None
-        changed = old != text
+        # The data may differ from another machine's writing in a last rounded digit: only a
+        # difference beyond that is a change (and only then is the file written).
+        changed = not same_data(old, text) if path == Path(data) else old != text
         if changed and write:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text, encoding="utf-8")

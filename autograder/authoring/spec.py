@@ -27,6 +27,7 @@ import numpy as np
 from ..check.compare import Tol, fmt
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
+from .rational import nearest_float
 
 #: Share of a function question's points for each group of checks (renormalised over the groups
 #: a question has).
@@ -103,8 +104,10 @@ def reference(name: str) -> Callable:
     return call
 
 
-def _values(value, n_outputs: int) -> list:
+def _values(value, n_outputs: int, convert=None) -> list:
     values = [value] if n_outputs == 1 else list(value)
+    if convert is not None:
+        values = [convert(v) for v in values]
     return [np.asarray(v, dtype=float) if np.ndim(v) else float(v) for v in values]
 
 
@@ -134,10 +137,17 @@ class FunctionQuestion:
     #: ``picture(case, got, expected)`` -> a feedback picture
     #: (:mod:`autograder.reporting.feedback_plot`).
     picture: Callable | None = None
+    #: The reference in exact rational arithmetic (:mod:`autograder.authoring.rational`), for a
+    #: function whose answers are rational: the public data then stores the same doubles on
+    #: every machine.
+    exact: Callable | None = None
     kind: str = "function"
 
-    def expected(self, case: Case) -> list:
-        """Reference result, one entry per output."""
+    def expected(self, case: Case, *, exact: bool = False) -> list:
+        """Reference result, one entry per output; ``exact``: the nearest doubles of the exact
+        answer, where the question has an exact reference."""
+        if exact and self.exact is not None:
+            return _values(self.exact(*case.args), len(self.outputs), nearest_float)
         return _values(self.reference(*case.call_args()), len(self.outputs))
 
     def wrongs(self, case: Case) -> dict[str, list]:
@@ -253,8 +263,14 @@ class Exercise:
         raise KeyError(qid)
 
 
-def rounded(value, digits: int = 12):
-    """``value`` rounded to ``digits`` significant digits (stable data files across BLAS builds)."""
+def rounded(value, digits: int = 12, zero: float = 0.0):
+    """``value`` rounded to ``digits`` significant digits, with magnitudes below ``zero`` as 0.
+
+    What a floating-point computation leaves in the last bits differs between CPUs and library
+    builds; rounding it away makes a data file the same everywhere (and ``-0.0`` becomes 0).
+    """
     arr = np.asarray(value, dtype=float)
-    out = np.array([float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]).reshape(arr.shape)
+    out = np.array(
+        [0.0 if abs(x) < zero else float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]
+    ).reshape(arr.shape)
     return out if arr.ndim else float(out)

@@ -6,6 +6,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..authoring import rational
 from ..authoring.spec import (
     Case,
     Exercise,
@@ -121,9 +122,7 @@ CHAPTER_EXAMPLE = {"x0": 0.0, "xdot0": 1.0, "xf": 4.0, "xdotf": 0.0, "T": 2.0}
 
 def exact(n: dict) -> list[Fraction]:
     """The by-hand cubic in exact arithmetic (for choosing friendly numbers)."""
-    x0, v0, xf, vf, T = (Fraction(n[k]) for k in ("x0", "xdot0", "xf", "xdotf", "T"))
-    d = xf - x0
-    return [x0, v0, (3 * d - T * (2 * v0 + vf)) / T**2, (T * (v0 + vf) - 2 * d) / T**3]
+    return rational.cubic_coeffs(*(n[k] for k in ("x0", "xdot0", "xf", "xdotf", "T")))
 
 
 def _build(picked) -> dict:
@@ -270,6 +269,7 @@ EXERCISE = Exercise(
             signature="cubic_coeffs(x0, xdot0, xf, xdotf, T)",
             outputs=(Output("coefficients", COEFF_TOL),),
             reference=cubic_coeffs,
+            exact=rational.cubic_coeffs,
             public=(
                 Case("chapter example", (0.0, 1.0, 4.0, 0.0, 2.0)),
                 Case("homework x(t)", (0.0, 0.0, 5.0, 0.0, 15.0)),
@@ -289,6 +289,7 @@ EXERCISE = Exercise(
             signature="quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T)",
             outputs=(Output("coefficients", COEFF_TOL),),
             reference=quintic_coeffs,
+            exact=rational.quintic_coeffs,
             public=(
                 Case("rest to rest, 0 -> 1 in 1 s", (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0)),
                 Case("moving start, 0 -> 2 in 2 s", (0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0)),

@@ -9,6 +9,7 @@ from functools import cache
 
 import numpy as np
 
+from ..authoring import rational
 from ..authoring.spec import (
     Case,
     Exercise,
@@ -374,6 +375,7 @@ EXERCISE = Exercise(
             signature="peak_speed(x0, xf, T)",
             outputs=(Output("peak speed", EXACT),),
             reference=straight_line_peak_speed,
+            exact=rational.peak_speed,
             public=(
                 Case("unit move in 1 s", (0.0, 1.0, 1.0)),
                 Case("backwards, 6 m in 3 s", (2.0, -4.0, 3.0)),
@@ -391,6 +393,7 @@ EXERCISE = Exercise(
             signature="min_duration(x0, xf, v_max)",
             outputs=(Output("T", EXACT),),
             reference=lambda x0, xf, v_max: min_duration_for_speed(xf - x0, v_max),
+            exact=rational.min_duration,
             public=(
                 Case("homework x at 0.5 m/s", (0.0, 5.0, 0.5)),
                 Case("backwards at 2 m/s", (1.0, -2.0, 2.0)),
@@ -438,6 +441,7 @@ EXERCISE = Exercise(
             signature="retime_coeffs(coeffs, k)",
             outputs=(Output("coefficients", EXACT),),
             reference=retime_coeffs,
+            exact=rational.retime_coeffs,
             public=(
                 Case("chapter cubic, k = 2", ([0.0, 1.0, 2.0, -0.75], 2.0), array_args=(0,)),
                 Case("homework x, k = 1.8", ([0.0, 0.0, 1 / 15, -2 / 675], 1.8), array_args=(0,)),
