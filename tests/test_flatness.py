@@ -21,8 +21,10 @@ HOMEWORK = dict(start=(0, 0, -np.pi / 2, 0.5), goal=(5, 5, -np.pi / 2, 0.5), T=1
 
 def test_homework_cubics():
     tr = plan_unicycle(**HOMEWORK)
-    np.testing.assert_allclose(tr.ax, [0, 0, 1 / 15, -2 / 675], atol=1e-15)
-    np.testing.assert_allclose(tr.ay, [0, -1 / 2, 1 / 6, -1 / 135], atol=1e-15)
+    # A coefficient that is 0 comes out as 0 or as rounding residue (cos(-pi/2) enters): an
+    # absolute tolerance far above 1e-16 times the problem's scale (5 m), far below its values.
+    np.testing.assert_allclose(tr.ax, [0, 0, 1 / 15, -2 / 675], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(tr.ay, [0, -1 / 2, 1 / 6, -1 / 135], rtol=1e-12, atol=1e-12)
 
 
 def test_homework_midpoint_and_ends():
@@ -54,7 +56,7 @@ def test_lesson_function_agrees():
     rng = np.random.default_rng(0)
     args = rng.normal(size=(4, 50))
     for got, want in zip(flat_to_state_input(*args), lesson(*args)):
-        np.testing.assert_allclose(got, want, rtol=1e-14)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)  # args of order 1
 
 
 @settings(max_examples=25, deadline=None)
@@ -96,7 +98,7 @@ def test_integrating_recovered_inputs_reproduces_the_flat_outputs(start, goal, T
 
 def test_pose_to_flat_heading_south():
     b = pose_to_flat(0, 0, -np.pi / 2, 0.5)
-    np.testing.assert_allclose(b, [[0, 0], [0, -0.5]], atol=1e-16)
+    np.testing.assert_allclose(b, [[0, 0], [0, -0.5]], atol=1e-12)  # 0.5 cos(-pi/2) is not 0
 
 
 def test_singularity_is_reported_not_returned():

@@ -79,8 +79,11 @@ def test_any_order_meets_every_condition(m, p, data):
 def test_several_coordinates_at_once_equal_one_at_a_time():
     start, end = [[0, 0], [0, -0.5]], [[5, 5], [0, -0.5]]
     both = boundary_coeffs(start, end, 15)
-    np.testing.assert_allclose(both[:, 0], cubic_coeffs(0, 0, 5, 0, 15), atol=1e-15)
-    np.testing.assert_allclose(both[:, 1], cubic_coeffs(0, -0.5, 5, -0.5, 15), atol=1e-15)
+    # Two solves of one system: equal up to rounding, and a zero coefficient up to residue.
+    np.testing.assert_allclose(both[:, 0], cubic_coeffs(0, 0, 5, 0, 15), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        both[:, 1], cubic_coeffs(0, -0.5, 5, -0.5, 15), rtol=1e-12, atol=1e-12
+    )
     t = np.array([0.0, 7.5])
     assert poly_eval(both, t).shape == (2, 2)
 

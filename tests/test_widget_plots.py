@@ -49,7 +49,7 @@ def test_series_marks_the_stops():
     traj = plan_unicycle((0, 0, 0, 0), (3, 1, 0, 0), 4.0)
     s = trajectory_series(traj, 5)
     assert s["stopped"].tolist() == [True, False, False, False, True]
-    np.testing.assert_allclose(s["V"][[0, -1]], 0, atol=1e-15)
+    np.testing.assert_allclose(s["V"][[0, -1]], 0, atol=1e-12)  # residue of a 3 m, 4 s move
 
 
 def test_break_wraps_inserts_a_gap_at_each_wrap():

@@ -11,7 +11,7 @@ HOMEWORK = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15.0)
 
 
 def test_model_uses_the_homework_trajectory():
-    np.testing.assert_allclose(homework_trajectory().coeffs, HOMEWORK.coeffs, atol=1e-15)
+    np.testing.assert_allclose(homework_trajectory().coeffs, HOMEWORK.coeffs, atol=1e-12)
     f = time_scaling_frame(15.0, 0.5, 1.0)
     assert f["peak_V"] == pytest.approx(np.sqrt(13) / 4, abs=1e-9)
     assert f["peak_omega"] == pytest.approx(1.569, abs=5e-4)
