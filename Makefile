@@ -3,16 +3,43 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+# Every package at an exact version (`make lock` writes it from pyproject.toml's ranges).
+LOCK   := requirements.lock
+# uv installs the lock: it keeps a cache of its own, so a second environment takes seconds.
+# Another uv may be named (`make UV=...`); otherwise this version is installed into the venv.
+UV_VERSION := 0.13.15
+UV     ?= $(BIN)/uv
+UV_DEP := $(filter $(BIN)/uv,$(UV))
+# Test workers (pytest-xdist): one per core.
+JOBS   ?= auto
+# Groups from tests/conftest.py, in its order (longest first).
+PYTEST_PARALLEL := -n $(JOBS) --dist loadgroup --no-loadscope-reorder
 
-.PHONY: env vendor book book-instructor test lint lab bench clean
+.PHONY: env lock lock-upgrade vendor book book-instructor test check test-lowest lint lab bench \
+	clean
 
-$(STAMP): pyproject.toml
+$(BIN)/uv:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[book,test,lab]"
+	$(BIN)/python -m pip install --quiet uv==$(UV_VERSION)
+
+# The lock's packages, then the course itself, editable and without resolving again.
+$(STAMP): $(LOCK) pyproject.toml | $(UV_DEP)
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(UV) pip install --quiet --python $(BIN)/python -r $(LOCK)
+	$(UV) pip install --quiet --python $(BIN)/python --no-deps -e .
 	@touch $@
 
 env: $(STAMP)
+
+# Refresh the lock after a change to the dependencies in pyproject.toml: versions already pinned
+# stay where they still fit. `make lock-upgrade` moves every package to its newest release.
+# Universal: one file for Linux, macOS and Windows, Python 3.11 and newer.
+LOCK_FLAGS := --all-extras --universal --python-version 3.11 --custom-compile-command "make lock"
+lock: | $(UV_DEP)
+	$(UV) pip compile pyproject.toml $(LOCK_FLAGS) --quiet -o $(LOCK)
+
+lock-upgrade: | $(UV_DEP)
+	$(UV) pip compile pyproject.toml $(LOCK_FLAGS) --quiet --upgrade -o $(LOCK)
 
 # MathJax (npm, pinned by book/package-lock.json) copied into the folder the site serves itself.
 VENDOR := book/extra/vendor/mathjax/tex-mml-chtml.js
@@ -58,14 +85,40 @@ lint: $(STAMP)
 # tests/test_book_browser.py runs `make book` itself when _build/html is missing or stale.
 test: $(STAMP) lint
 	@bash scripts/ensure-chromium
-	$(BIN)/pytest tests chapters solutions exercises --nbval-lax
+	$(BIN)/pytest tests chapters solutions exercises --nbval-lax $(PYTEST_PARALLEL)
+
+# The edit loop: lint and the fast tests (no browser, no JupyterLab, no book build, no slow test).
+check: $(STAMP) lint
+	$(BIN)/pytest tests -m "not browser and not lab and not slow" $(PYTEST_PARALLEL)
+
+# The data and numeric tests, and the drift check of the generated data, with the lowest versions
+# pyproject.toml allows (its direct dependencies at their lower bounds): the ranges must be true.
+LOWEST := .venv-lowest
+LOWEST_TESTS := tests/test_polynomial.py tests/test_flatness.py tests/test_timescaling.py \
+	tests/test_optimization.py tests/test_tracking.py tests/test_autograder_rational.py \
+	tests/test_autograder_generate.py tests/test_autograder_compare.py tests/test_autograder_check.py
+$(LOWEST)/.installed-stamp: pyproject.toml | $(UV_DEP)
+	@test -x $(LOWEST)/bin/python || $(PYTHON) -m venv $(LOWEST)
+	$(UV) pip install --quiet --python $(LOWEST)/bin/python --resolution lowest-direct -e ".[test]"
+	@touch $@
+
+test-lowest: $(LOWEST)/.installed-stamp
+	$(LOWEST)/bin/python -m autograder generate --check
+	$(LOWEST)/bin/pytest $(LOWEST_TESTS) $(PYTEST_PARALLEL)
 
 # Measurements against baselines run side by side; writes benchmarks/results.md.
 bench: $(STAMP) $(VENDOR)
 	$(BIN)/python -m benchmarks
 
+# JupyterLab on the first chapter. As root (containers, cloud workspaces) Jupyter needs
+# --allow-root; on Linux without a display there is no browser to start, so it prints the URL.
+FIRST_CHAPTER := chapters/00_why_trajectories.ipynb
+LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root) \
+	$(if $(filter Linux,$(shell uname -s)),$(if $(DISPLAY)$(WAYLAND_DISPLAY),,--no-browser))
 lab: $(STAMP)
-	$(BIN)/jupyter lab --notebook-dir=$(CURDIR)
+	@$(if $(findstring --no-browser,$(LAB_FLAGS)),echo "No display: open the URL below in a browser.")
+	$(BIN)/jupyter lab --notebook-dir=$(CURDIR) --LabApp.default_url=/lab/tree/$(FIRST_CHAPTER) \
+		$(LAB_FLAGS) $(LAB_ARGS)
 
 clean:
-	rm -rf _build build .pytest_cache .ruff_cache book/extra book/node_modules
+	rm -rf _build build .pytest_cache .ruff_cache book/extra book/node_modules $(LOWEST)

@@ -12,7 +12,7 @@ only_build_toc_files: true
 bibtex_bibfiles:
   - references.bib
 
-exclude_patterns: [.venv, .pytest_cache, .ruff_cache, .hypothesis, .git, test-artifacts, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, book, node_modules, README.md, "**.ipynb_checkpoints"]
+exclude_patterns: [.venv, .venv-lowest, .pytest_cache, .ruff_cache, .hypothesis, .git, test-artifacts, _build, build, tests, benchmarks, autograder, trajgen, .ci, scripts, book, node_modules, README.md, "**.ipynb_checkpoints"]
 
 execute:
   # Figures render as static HTML in the book (TRAJGEN_STATIC=1, set by `make book`).

@@ -97,7 +97,11 @@ def test_an_ndarray_subclass_is_read_as_its_data():
     assert roundtrip(arr) == {"__ndarray__": [0.0, 1.0, 2.0], "dtype": "float64", "shape": [3]}
 
 
-@pytest.mark.parametrize("value", [FakeFloat(), object(), {"a": 1}, LyingFloat], ids=str)
+@pytest.mark.parametrize(
+    "value",
+    [FakeFloat(), object(), {"a": 1}, LyingFloat],
+    ids=["fake float", "object", "dict", "a class"],  # the same on every xdist worker
+)
 def test_anything_else_is_described_not_passed(value):
     out = roundtrip(value)
     assert set(out) == {"__object__", "repr"} and isinstance(out["repr"], str)

@@ -2,12 +2,17 @@
 
 Every grading starts a kernel (seconds), and several modules look at the same gradings, so they
 are cached here by name: ``solution:ex1``, ``exercise:ex2``, ``mutant:<name>``. Pictures go into a
-folder per submission, as beside a ``results.json``.
+folder per submission, as beside a ``results.json``. Under pytest-xdist the workers share the
+cache (a folder the session names in ``TRAJGEN_TEST_SHARED``, see ``conftest.py``): the first to
+need a grading makes it, under a file lock, and the others read its result.
 """
 
 from __future__ import annotations
 
 import atexit
+import fcntl
+import os
+import pickle
 import shutil
 import tempfile
 from functools import cache
@@ -18,8 +23,12 @@ from autograder.running.grade import Limits, grade_file
 from .mutants import BROKEN, FILES, WRONG, write
 
 ROOT = Path(__file__).resolve().parents[2]
-FOLDER = Path(tempfile.mkdtemp(prefix="trajgen-submissions-"))
-atexit.register(shutil.rmtree, FOLDER, ignore_errors=True)
+if os.environ.get("TRAJGEN_TEST_SHARED"):
+    FOLDER = Path(os.environ["TRAJGEN_TEST_SHARED"]) / "submissions"  # removed by the session
+    FOLDER.mkdir(parents=True, exist_ok=True)
+else:
+    FOLDER = Path(tempfile.mkdtemp(prefix="trajgen-submissions-"))
+    atexit.register(shutil.rmtree, FOLDER, ignore_errors=True)
 
 MUTANTS = {m.name: m for m in WRONG} | BROKEN
 # Short limits where a submission provokes them; the defaults (30 s per cell) only slow tests.
@@ -43,6 +52,14 @@ def pictures(name: str) -> Path:
 @cache
 def graded(name: str):
     """``(path, GradeResult)`` of the submission ``name``, graded once."""
-    p = path(name)
-    limits = LOOP_LIMITS if name == "mutant:infinite-loops" else None
-    return p, grade_file(p, limits=limits, pictures=pictures(name))
+    stored = FOLDER / "graded" / (name.replace(":", "-") + ".pickle")
+    stored.parent.mkdir(parents=True, exist_ok=True)
+    with open(stored.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another worker may be grading it right now
+        if stored.exists():  # written by this test session (a trusted pickle)
+            return pickle.loads(stored.read_bytes())
+        p = path(name)
+        limits = LOOP_LIMITS if name == "mutant:infinite-loops" else None
+        result = p, grade_file(p, limits=limits, pictures=pictures(name))
+        stored.write_bytes(pickle.dumps(result))
+        return result
