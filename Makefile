@@ -94,8 +94,9 @@ check: $(STAMP) lint
 # The data and numeric tests, and the drift check of the generated data, with the lowest versions
 # pyproject.toml allows (its direct dependencies at their lower bounds): the ranges must be true.
 LOWEST := .venv-lowest
-LOWEST_TESTS := tests/test_polynomial.py tests/test_flatness.py tests/test_timescaling.py \
-	tests/test_optimization.py tests/test_tracking.py tests/test_autograder_rational.py \
+LOWEST_TESTS := tests/test_polynomial.py tests/test_piecewise.py tests/test_flatness.py \
+	tests/test_timescaling.py tests/test_optimization.py tests/test_tracking.py \
+	tests/test_doctests.py tests/test_autograder_rational.py \
 	tests/test_autograder_generate.py tests/test_autograder_compare.py tests/test_autograder_check.py
 $(LOWEST)/.installed-stamp: pyproject.toml | $(UV_DEP)
 	@test -x $(LOWEST)/bin/python || $(PYTHON) -m venv $(LOWEST)

@@ -52,6 +52,7 @@ SLOW_MODULES = {
     "test_autograder_adversarial",
     "test_autograder_batch",
     "test_autograder_cli",
+    "test_autograder_example",
     "test_autograder_grade",
     "test_autograder_gradescope",
     "test_autograder_misconceptions",
