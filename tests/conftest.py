@@ -36,8 +36,9 @@ def _module_shares_a_fixture(item) -> bool:
 
 
 #: Left out of ``make check`` (marked slow): modules whose tests start the grader's kernels or
-#: compare hundreds of rendered frames, the figures' static forms and sweeps of extreme control
-#: values (every frame is drawn), and the heaviest solves.
+#: compare hundreds of rendered frames, the drags through the live canvas (every mouse event is
+#: drawn), the figures' static forms and sweeps of extreme control values (every frame is
+#: drawn), and the heaviest solves.
 SLOW_NAMES = ("test_static_form", "test_extreme_values_never_raise")
 SLOW_TESTS = {
     "tests/test_optimization.py::test_turn_rate_weight_trades_turning_for_speed",
@@ -58,7 +59,9 @@ SLOW_MODULES = {
     "test_autograder_misconceptions",
     "test_autograder_sandbox",
     "test_autograder_scan",
+    "test_autograder_variants",
     "test_widget_blit",
+    "test_widget_handles",
     "test_widget_static",
 }
 
