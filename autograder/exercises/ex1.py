@@ -249,7 +249,7 @@ EXERCISE = Exercise(
             items=(
                 Item(
                     "a_hand",
-                    "the coefficients [a0, a1, a2, a3] for your numbers (the lesson's: x(0)=1, "
+                    "the coefficients [a0, a1, a2, a3] for your numbers (the defaults: x(0)=1, "
                     "xdot(0)=-1, x(2)=5, xdot(2)=3)",
                     Tol(rtol=0.0, atol=1e-6),
                     elementwise=True,
