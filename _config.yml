@@ -33,25 +33,26 @@ parse:
     - dollarmath
     - substitution
 
-# Change this to the course's real repository: the launch buttons (Binder, JupyterHub, Colab)
-# and the repository button point there.
+# The repository button and the launch buttons (Binder, JupyterHub, Colab) appear only when the
+# course has them: put the course's real repository in `repository.url` and a hub in
+# `launch_buttons` (README, "Launch buttons"). Left empty, a chapter offers its download button
+# and the introduction the clone instructions. book/offline_site.py fails the build on a
+# placeholder address (example.org, ...) and shows the repository button when a URL is set.
 repository:
-  url: https://github.com/trajgen-course/trajgen-course
+  url: ""
   branch: main
   path_to_book: ""
 
 launch_buttons:
   notebook_interface: jupyterlab
-  binderhub_url: https://mybinder.org
-  # Change to your institution's JupyterHub.
-  jupyterhub_url: https://jupyterhub.example.edu
-  colab_url: https://colab.research.google.com
+  binderhub_url: ""  # e.g. https://mybinder.org (needs a public repository)
+  jupyterhub_url: ""  # your institution's JupyterHub
+  colab_url: ""  # https://colab.research.google.com (needs a GitHub repository)
   # No thebe: it would load its JavaScript from a CDN and needs a live kernel.
   thebe: false
 
 html:
   favicon: book/favicon.svg
-  use_repository_button: true
   use_issues_button: false
   use_edit_page_button: false
   home_page_in_navbar: true
@@ -59,6 +60,7 @@ html:
 sphinx:
   local_extensions:
     offline_site: book/
+    citations: book/
   config:
     html_context:
       default_mode: light
@@ -69,3 +71,7 @@ sphinx:
     # The figures have a static form; no page needs the ipywidgets HTML manager or require.js.
     nb_ipywidgets_js: {}
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    # Citations read "Lynch and Park (2017)" ({cite:t}) or "(Lynch and Park, 2017)" ({cite:p}),
+    # and so do the bibliography's labels (book/citations.py).
+    bibtex_reference_style: author_year_round
+    bibtex_default_style: author_year
