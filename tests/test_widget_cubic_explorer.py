@@ -81,9 +81,9 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     bundle = fig._repr_mimebundle_()
     assert "application/vnd.jupyter.widget-view+json" not in bundle
     page = bundle["text/html"]
-    assert page.count('src="data:image/png;base64,') == 2  # the still and the first frame
+    assert page.count('src="data:image/png;base64,') == 1  # the frame the animation opens on
     assert 'type="range"' in page and "Play" in page
-    assert page.count("data:image/png;base64,") == 2 + fig.static_frames
+    assert page.count("data:image/png;base64,") == 1 + fig.static_frames
     assert 'alt="Two panels' in page
 
 

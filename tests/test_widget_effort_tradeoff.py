@@ -140,6 +140,6 @@ def test_static_form_scrubs_the_weight(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = effort_tradeoff()
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + fig.static_frames
+    assert page.count("data:image/png;base64,") == 1 + fig.static_frames
     assert "w = 0.001" in page and "w = 100" in page
     assert 'alt="Three panels' in page

@@ -183,7 +183,7 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = flatness_explorer()
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + fig.static_frames
+    assert page.count("data:image/png;base64,") == 1 + fig.static_frames
     assert 'type="range"' in page and "t = 0" in page and f"t = {PERIOD:g}" in page
     assert 'alt="Left: a figure-eight' in page
 

@@ -216,8 +216,8 @@ def test_static_form_scrubs_the_drive(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = interactive_planner()
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + N_FRAMES
-    assert 'aria-label="drive"' in page and f"drive = {N_FRAMES - 1}" in page
+    assert page.count("data:image/png;base64,") == 1 + N_FRAMES
+    assert 'aria-label="drive"' in page and "t = 15.0 s" in page  # time, not frame
     assert 'alt="Left: the floor' in page
     assert fig.params["drive"] == 0  # the live figure is left as the controls say
 

@@ -180,6 +180,6 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = nonholonomic()
     page = fig._repr_mimebundle_()["text/html"]
-    assert 'class="tg-still"' in page and 'type="range"' in page
-    assert page.count("data:image/png;base64,") >= 2 + 2
+    assert 'class="tg-frame"' in page and 'type="range"' in page
+    assert page.count("data:image/png;base64,") >= 1 + 2
     assert "p1x = " in page and 'alt="Two panels' in page

@@ -139,6 +139,6 @@ def test_static_form_scrubs_the_run(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = open_vs_closed()
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + N_FRAMES
-    assert 'aria-label="run"' in page and f"run = {N_FRAMES - 1}" in page
+    assert page.count("data:image/png;base64,") == 1 + N_FRAMES
+    assert 'aria-label="run"' in page and "t = 15.0 s" in page  # time, not frame
     assert 'alt="Left: the floor' in page

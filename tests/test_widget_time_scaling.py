@@ -132,6 +132,6 @@ def test_static_form_scrubs_T_through_the_feasibility_flip(monkeypatch):
     values = fig.static_values()
     assert 27.1 in values and 26.0 in values and values == sorted(values)
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + len(values)
+    assert page.count("data:image/png;base64,") == 1 + len(values)
     assert "T = 27.1" in page and 'alt="Top: the fixed path' in page
     assert fig.params["T"] == T0  # the live state is left as the controls say

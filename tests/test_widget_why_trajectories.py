@@ -155,6 +155,11 @@ def test_widget_has_a_scrub_slider_linked_to_drive():
     sliders = [w for w in fig.widget.children[1].children if isinstance(w, W.IntSlider)]
     assert len(sliders) == 1 and sliders[0].max == N_FRAMES - 1
     assert fig.widget is fig.widget  # built once
+    # It reads the time, not the frame number.
+    (clock,) = [w for w in fig.widget.children[1].children if isinstance(w, W.Label)]
+    assert not sliders[0].readout and clock.value == "0.0 s"
+    fig.set(drive=N_FRAMES - 1)
+    assert clock.value == f"{T_TOTAL:.1f} s"
 
 
 def test_extreme_values_never_raise():
@@ -174,8 +179,8 @@ def test_static_form_animates_both_drives(monkeypatch):
     fig = why_trajectories()
     page = fig._repr_mimebundle_()["text/html"]
     assert page.count('class="tg-static"') == 2 and page.count('type="range"') == 2
-    assert page.count('class="tg-still"') == 1  # one still: at t = 0 both drives look alike
+    assert 'class="tg-still"' not in page  # each animation opens on its default frame, t = 0
     assert page.count('class="tg-frame"') == 2
     assert page.index("Polyline") < page.index("Smooth trajectory")
-    assert "drive = 1" in page and 'alt="Left: four waypoints' in page
+    assert "t = 12.0 s" in page and 'alt="Left: four waypoints' in page  # time, not frame
     assert fig.controls["mode"].value == "polyline"  # left as it was

@@ -54,6 +54,9 @@ COLORS = {
     "grey": "#999999",
 }
 
+#: Darker shades of two palette colours for text on white (contrast >= 4.5:1, WCAG AA).
+TEXT_COLORS = {"green": "#00785A", "vermillion": "#B34700"}
+
 DPI = 80
 
 
@@ -441,6 +444,11 @@ class InteractiveFigure:
         lo, hi = w.min, w.max
         n = self.static_frames
         return [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+
+    def static_label(self, value, frame: dict) -> str:
+        """What the static animation's slider reads at ``value`` (``frame``: the model's)."""
+        shown = f"{value:.3g}" if isinstance(value, float) else f"{value}"
+        return f"{self.main_control} = {shown}"
 
     def static_html(self) -> str:
         """Default state as an image plus a scrubbable animation of the main control."""

@@ -46,6 +46,10 @@ class BoundaryConditions(InteractiveFigure):
             "T": slider("T [s]", 15.0, 0.0, 30.0, 0.5, ".1f"),
         }
 
+    def static_values(self):
+        # One full turn of the start heading; +180 degrees would repeat -180 as the last frame.
+        return list(np.linspace(-180.0, 180.0, self.static_frames, endpoint=False))
+
     def model(self, **p):
         return boundary_conditions_frame(**p)
 

@@ -80,6 +80,9 @@ class InteractivePlanner(InteractiveFigure):
     def static_values(self):
         return list(range(N_FRAMES))
 
+    def static_label(self, value, frame):
+        return f"t = {frame['now'][0]:.1f} s" if frame["traj"] is not None else f"frame {value}"
+
     def model(self, **p):
         return interactive_planner_frame(**p)
 

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 
 from .artists import path_segments
-from .base import COLORS, InteractiveFigure, add_message, show_message, slider
+from .base import COLORS, TEXT_COLORS, InteractiveFigure, add_message, show_message, slider
 from .handles import Handle
 from .models.nonholonomic import N_ARROWS, nonholonomic_frame
 
@@ -164,11 +164,11 @@ class Nonholonomic(InteractiveFigure):
         share = frame["share_too_fast"]
         verdict = (
             "<span style='color:{c}'><b>drivable</b></span>: every piece is within ω_max".format(
-                c=COLORS["green"]
+                c=TEXT_COLORS["green"]
             )
             if share == 0
             else "<span style='color:{c}'><b>not drivable</b></span>: {p:.0f}% of the curve "
-            "needs more than ω_max".format(c=COLORS["vermillion"], p=100 * share)
+            "needs more than ω_max".format(c=TEXT_COLORS["vermillion"], p=100 * share)
         )
         msg = f"<br><b>{html.escape(frame['message'])}</b>" if frame["message"] else ""
         return (

@@ -43,6 +43,9 @@ class OpenVsClosed(InteractiveFigure):
     def static_values(self):
         return list(range(N_FRAMES))
 
+    def static_label(self, value, frame):
+        return f"t = {frame['t'][frame['k']]:.1f} s" if len(frame["t"]) else f"frame {value}"
+
     def model(self, **p):
         return open_vs_closed_frame(**p)
 

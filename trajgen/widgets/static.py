@@ -1,9 +1,11 @@
 """The static-site form of an interactive figure: no kernel, so no live controls.
 
-It shows the default state as a plain ``<img>`` and, below it, a precomputed animation of the
-figure's main control: frames rendered in the build, a range input to scrub them and a play
-button, driven by a few lines of inline JavaScript (nothing is loaded from elsewhere), and a
-link to download the chapter's notebook for the live figure.
+It is a precomputed animation of the figure's main control: frames rendered in the build, a
+range input to scrub them and a play button, driven by a few lines of inline JavaScript (nothing
+is loaded from elsewhere), and a link to download the chapter's notebook for the live figure. It
+opens on the figure's default value, the chapter's own case, so that its first picture, a plain
+``<img>`` in the page, is the figure's default state. It is worked from the keyboard too: Tab
+reaches its button and slider, the arrow keys (and Home, End) move it, Space plays and pauses.
 
 Frames are palette PNGs (64 colours; the figures' flat Okabe-Ito colours survive exactly and
 the files are about four times smaller than matplotlib's RGBA output), and a figure's frames
@@ -31,11 +33,19 @@ NOTEBOOK_HREF = "#tg-notebook-download"
 
 _SERIAL = itertools.count(1)
 
-# Scoped to the figure; readout tables are unstyled in the book's theme otherwise.
+# Scoped to the figure; readout tables are unstyled in the book's theme otherwise. The focus ring
+# is drawn by the figure itself, so that it shows whatever the theme does with outlines.
 _STYLE = (
     ".tg-static table.tg-readout{margin:0.3em 0}"
     ".tg-static table.tg-readout td,.tg-static table.tg-readout th{padding:0.05em 0.45em;"
     "text-align:right;font-variant-numeric:tabular-nums}"
+    ".tg-static table.tg-readout th,.tg-static table.tg-readout td:first-child{white-space:nowrap}"
+    "@media (max-width:600px){.tg-static .tg-readout{font-size:0.85em}}"
+    ".tg-static .tg-controls{display:flex;align-items:center;gap:0.5em}"
+    ".tg-static .tg-controls input{flex:1 1 auto;min-width:5em;max-width:36em}"
+    ".tg-static .tg-value{white-space:nowrap}"
+    ".tg-static .tg-controls button:focus-visible,.tg-static .tg-controls input:focus-visible"
+    "{outline:3px solid #0072B2;outline-offset:2px}"
 )
 
 _SCRIPT = """
@@ -44,7 +54,8 @@ _SCRIPT = """
   var frames = JSON.parse(root.querySelector('script[type="application/json"]').textContent);
   var img = root.querySelector('img.tg-frame'), range = root.querySelector('input'),
       label = root.querySelector('.tg-value'), button = root.querySelector('button'),
-      readout = root.querySelector('.tg-anim > div.tg-readout'), timer = null;
+      readout = root.querySelector('.tg-anim > div.tg-readout'), timer = null,
+      last = frames.src.length - 1;
   function show(i) {
     img.src = frames.src[i]; img.alt = frames.alt[i]; readout.innerHTML = frames.readout[i];
     range.value = i; range.setAttribute('aria-valuetext', frames.label[i]);
@@ -54,24 +65,28 @@ _SCRIPT = """
     clearInterval(timer); timer = null;
     button.textContent = '\\u25B6 Play'; button.setAttribute('aria-pressed', 'false');
   }
-  range.addEventListener('input', function () { show(+range.value); });
-  button.addEventListener('click', function () {
+  function play() {
     if (timer) { stop(); return; }
     button.textContent = '\\u275A\\u275A Pause'; button.setAttribute('aria-pressed', 'true');
     timer = setInterval(function () {
       var i = (+range.value + 1) %% frames.src.length; show(i);
-      if (i === frames.src.length - 1) { stop(); }
+      if (i === last) { stop(); }
     }, 150);
+  }
+  range.addEventListener('input', function () { stop(); show(+range.value); });
+  button.addEventListener('click', play);
+  // Keys anywhere in the animation: the slider moves itself, the button clicks itself.
+  var steps = {ArrowLeft: -1, ArrowDown: -1, ArrowRight: 1, ArrowUp: 1, PageDown: -5, PageUp: 5};
+  root.querySelector('.tg-anim').addEventListener('keydown', function (e) {
+    if (e.key === ' ' && e.target !== button) { e.preventDefault(); play(); return; }
+    if (e.target === range) { return; }
+    var i = e.key === 'Home' ? 0 : e.key === 'End' ? last
+      : e.key in steps ? Math.min(last, Math.max(0, +range.value + steps[e.key])) : null;
+    if (i !== null) { e.preventDefault(); stop(); show(i); }
   });
-  show(0);
+  show(%(start)d);
 })();
 """
-
-
-def _label(name: str, value) -> str:
-    if isinstance(value, float):
-        return f"{name} = {value:.3g}"
-    return f"{name} = {value}"
 
 
 def compact_png(png: bytes, colours: int = PALETTE_COLOURS) -> bytes:
@@ -90,45 +105,62 @@ def compact_png(png: bytes, colours: int = PALETTE_COLOURS) -> bytes:
     return out.getvalue()
 
 
-def thin_to_budget(sizes: list[int], budget: int) -> list[int]:
+def thin_to_budget(sizes: list[int], budget: int, keep: int | None = None) -> list[int]:
     """Indices of evenly spaced frames, first and last kept, whose sizes sum to <= ``budget``.
 
     All indices when everything fits; never fewer than two (one when there is one frame).
+    Frame ``keep`` (the default state), when given, is always among them.
     """
     n = len(sizes)
     if n <= 2 or sum(sizes) <= budget:
         return list(range(n))
-    for keep in range(n - 1, 2, -1):
-        idx = sorted({round(i * (n - 1) / (keep - 1)) for i in range(keep)})
+    must = {0, n - 1} | ({keep} if keep is not None else set())
+    for count in range(n - 1, 2, -1):
+        idx = sorted({round(i * (n - 1) / (count - 1)) for i in range(count)} | must)
         if sum(sizes[i] for i in idx) <= budget:
             return idx
-    return [0, n - 1]
+    return sorted(must)
+
+
+def with_default(values: list, default) -> tuple[list, int]:
+    """``values`` with ``default`` among them, and its index: where the animation opens.
+
+    A numeric sweep that misses the default has its nearest value replaced by it: the number of
+    frames stays, and an increasing sweep stays increasing (the default lies between the
+    neighbours of its nearest value).
+    """
+    values = list(values)
+    numeric = all(isinstance(v, (int, float)) for v in [*values, default])
+    if not numeric:
+        return values, values.index(default) if default in values else 0
+    i = min(range(len(values)), key=lambda k: abs(values[k] - default))
+    if abs(values[i] - default) > 1e-9 * max(1.0, abs(default)):
+        values[i] = default
+    return values, i
 
 
 def static_figure_html(figure) -> str:
     """HTML for ``figure`` (an :class:`~trajgen.widgets.base.InteractiveFigure`), no kernel.
 
-    The default state as ``img.tg-still``; the main control's precomputed frames in
-    ``img.tg-frame``, scrubbed by an ``input[type=range]`` and played by a ``button``; under each
-    image its readout (``.tg-readout``, the numbers the live figure prints); a link
-    (``a.tg-notebook``) to the chapter's notebook, where every control is live.
+    The main control's precomputed frames in ``img.tg-frame``, opening on the default state,
+    scrubbed by an ``input[type=range]`` and played by a ``button``; under the image its readout
+    (``.tg-readout``, the numbers the live figure prints); a link (``a.tg-notebook``) to the
+    chapter's notebook, where every control is live.
     """
     name = figure.main_control
     default = figure.params
     alt = figure.alt or type(figure).__name__
-    frame = figure.model(**default)
-    figure.update(frame)
-    still = png_data_url(compact_png(render_png(figure.fig)))
-    still_readout = figure.readout_html(frame)
+    values, start = with_default(figure.static_values(), default[name])
     pngs, labels, readouts = [], [], []
-    for value in figure.static_values():
+    for value in values:
         frame = figure.model(**{**default, name: value})
         figure.update(frame)
         pngs.append(compact_png(render_png(figure.fig)))
-        labels.append(_label(name, value))
+        labels.append(figure.static_label(value, frame))
         readouts.append(figure.readout_html(frame))
     figure.update(figure.model(**default))  # leave the figure as the controls say
-    keep = thin_to_budget([len(p) for p in pngs], FIGURE_BUDGET)
+    keep = thin_to_budget([len(p) for p in pngs], FIGURE_BUDGET, keep=start)
+    start = keep.index(start)
     frames = {
         "src": [png_data_url(pngs[i]) for i in keep],
         "label": [labels[i] for i in keep],
@@ -143,21 +175,20 @@ def static_figure_html(figure) -> str:
     fit = 'style="max-width:100%;height:auto"'
     return (
         f'<div class="tg-static" id="{uid}"><style>{_STYLE}</style>'
-        f'<img class="tg-still" src="{still}" alt="{html.escape(alt)}" {fit}>'
-        f'<div class="tg-readout">{still_readout}</div>'
         f'<div class="tg-anim" role="group" aria-label="Precomputed animation of {code}" '
-        'style="border:1px solid #999;border-radius:6px;padding:0.5em;margin-top:1em">'
-        f'<p class="tg-caption">Precomputed: drag the slider or press Play to change '
-        f"<code>{code}</code>. For the live figure with every control, "
-        f'<a class="tg-notebook" href="{NOTEBOOK_HREF}">download this chapter as a notebook</a> '
-        "(or use the launch button at the top of the page).</p>"
-        f'<img class="tg-frame" src="{frames["src"][0]}" '
-        f'alt="{html.escape(frames["alt"][0])}" {fit}>'
-        f'<div class="tg-readout">{frames["readout"][0]}</div>'
+        'style="border:1px solid #999;border-radius:6px;padding:0.5em;margin-top:0.5em">'
+        '<p class="tg-caption">Precomputed: drag the slider (or use the arrow keys) and press Play '
+        f"(or Space) to change <code>{code}</code>. For the live figure with every control, "
+        f'<a class="tg-notebook" href="{NOTEBOOK_HREF}">download this chapter as a notebook</a>.'
+        "</p>"
+        f'<img class="tg-frame" src="{frames["src"][start]}" '
+        f'alt="{html.escape(frames["alt"][start])}" {fit}>'
+        f'<div class="tg-readout">{frames["readout"][start]}</div>'
         f'<div class="tg-controls"><button type="button" aria-pressed="false">\u25b6 Play</button> '
-        f'<input type="range" min="0" max="{len(frames["src"]) - 1}" step="1" value="0" '
-        f'aria-label="{code}" style="width:60%;vertical-align:middle"> '
-        '<span class="tg-value" aria-live="polite"></span></div>'
+        f'<input type="range" min="0" max="{len(frames["src"]) - 1}" step="1" value="{start}" '
+        f'aria-label="{code}" aria-valuetext="{html.escape(frames["label"][start])}"> '
+        f'<span class="tg-value" aria-live="polite">{html.escape(frames["label"][start])}</span>'
+        "</div>"
         f'<script type="application/json">{data}</script>'
-        f"<script>{_SCRIPT % {'id': json.dumps(uid)}}</script></div></div>"
+        f"<script>{_SCRIPT % {'id': json.dumps(uid), 'start': start}}</script></div></div>"
     )

@@ -10,7 +10,7 @@ import html
 
 import numpy as np
 
-from .base import COLORS, InteractiveFigure, add_message, show_message, slider
+from .base import COLORS, TEXT_COLORS, InteractiveFigure, add_message, show_message, slider
 from .handles import Handle
 from .models.time_scaling import GOAL, T0, time_scaling_frame
 
@@ -45,8 +45,9 @@ class TimeScaling(InteractiveFigure):
         }
 
     def static_values(self):
-        # Every 2 s, plus 27.1 s, just past the shortest feasible duration (27.04 s).
-        return sorted([*np.arange(8.0, 40.1, 2.0).tolist(), 27.1])
+        # Every 2 s, plus the homework's 15 s (the default) and 27.1 s, just past the shortest
+        # feasible duration (27.04 s).
+        return sorted([*np.arange(8.0, 40.1, 2.0).tolist(), 15.0, 27.1])
 
     def model(self, **p):
         return time_scaling_frame(**p)
@@ -131,9 +132,9 @@ class TimeScaling(InteractiveFigure):
             return f"peak {name} = {peak:.3f} {unit} {sign} {name}_max = {limit:g} {unit}"
 
         verdict = (
-            "<b style='color:#009E73'>feasible</b>"
+            f"<b style='color:{TEXT_COLORS['green']}'>feasible</b>"
             if frame["feasible"]
-            else "<b style='color:#D55E00'>infeasible</b>"
+            else f"<b style='color:{TEXT_COLORS['vermillion']}'>infeasible</b>"
         )
         parts = [
             f"T = {frame['T']:.2f} s, stretch k = T/{T0:g} = {frame['k']:.4f}: {verdict}",

@@ -8,7 +8,6 @@ the smooth one keeps rolling.
 from __future__ import annotations
 
 import html
-import re
 
 import ipywidgets as W
 import numpy as np
@@ -16,7 +15,7 @@ from matplotlib.patches import Wedge
 
 from .artists import place_robot, robot_patch
 from .base import COLORS, InteractiveFigure, add_message, show_message
-from .models.why_trajectories import MODES, N_FRAMES, why_trajectories_frame
+from .models.why_trajectories import MODES, N_FRAMES, frame_time, why_trajectories_frame
 from .static import static_figure_html
 
 _COLOUR = {"polyline": COLORS["orange"], "smooth": COLORS["blue"]}
@@ -58,6 +57,9 @@ class WhyTrajectories(InteractiveFigure):
     def static_values(self):
         # Every other frame of the Drive (and the last): the static page carries two animations.
         return list(range(0, N_FRAMES - 1, 2)) + [N_FRAMES - 1]
+
+    def static_label(self, value, frame):
+        return f"t = {frame['t']:.1f} s"
 
     def model(self, **p):
         return why_trajectories_frame(**p)
@@ -163,29 +165,29 @@ class WhyTrajectories(InteractiveFigure):
     # -- controls ---------------------------------------------------------------------------
     @property
     def widget(self) -> W.Widget:
-        """Mode toggle, Drive (play/pause) with a slider to scrub it, the image, the readout."""
+        """Mode toggle, Drive (play/pause) with a slider to scrub it, the image, the readout.
+
+        The slider reads the drive's time in seconds, not its frame number.
+        """
         if not hasattr(self, "_widget"):
             play = self.controls["drive"]
             scrub = W.IntSlider(
-                value=play.value, min=play.min, max=play.max, description="frame", readout=True
+                value=play.value, min=play.min, max=play.max, description="t", readout=False
             )
             W.jslink((play, "value"), (scrub, "value"))
-            row = W.HBox([play, scrub])
+            clock = W.Label(f"{frame_time(play.value):.1f} s")
+            play.observe(lambda c: setattr(clock, "value", f"{frame_time(c.new):.1f} s"), "value")
+            row = W.HBox([play, scrub, clock])
             self._widget = W.VBox([self.controls["mode"], row, self.image, self.readout])
         return self._widget
 
     def static_html(self) -> str:
-        """Both drives as precomputed animations, polyline first (there is no kernel to toggle).
-
-        Only the first keeps its still image: at t = 0 the two drives look alike.
-        """
+        """Both drives as precomputed animations, polyline first (there is no kernel to toggle)."""
         mode = self.controls["mode"]
         chosen, parts = mode.value, []
-        for i, m in enumerate(MODES):
+        for m in MODES:
             mode.value = m
             part = static_figure_html(self)
-            if i:
-                part = re.sub(r'<img class="tg-still"[^>]*>', "", part, count=1)
             parts.append(f"<p><strong>{html.escape(_LABEL[m].capitalize())}</strong></p>{part}")
         mode.value = chosen
         return "".join(parts)
