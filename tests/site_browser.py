@@ -4,9 +4,11 @@
 fresh profile) with every request that is not for 127.0.0.1 aborted; :func:`check_page` loads
 one page and returns the :class:`Problem` list a reader would meet there: console errors,
 uncaught exceptions, failed, erroring or external requests, broken images, images without alt
-text, unrendered or erroneous math, broken local links, anchors and cross-references.
-:func:`check_figures` scrubs and plays every static figure (``.tg-static``) and reports a
-displayed frame that does not change.
+text, unrendered or erroneous math, broken local links, anchors and cross-references, links to
+placeholder addresses, more or fewer than one search box, and (given axe-core's source) every
+serious or critical accessibility violation axe finds. :func:`check_figures` scrubs and plays
+every static figure (``.tg-static``) and reports a displayed frame that does not change;
+:func:`check_keyboard` works each one with Tab, the arrow keys and Space only.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import contextlib
 import functools
 import http.server
 import re
+import sys
 import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -23,6 +26,9 @@ from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
 from chromium_launch import CHROMIUM, CHROMIUM_ARGS  # noqa: E402,F401  (re-exported)
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book"))
+from offline_site import is_placeholder  # noqa: E402  (the build's own notion of a placeholder)
 
 LOOPBACK = "127.0.0.1"
 
@@ -149,6 +155,11 @@ _INSPECT = """() => {
     widgets: document.querySelectorAll(
       'script[type="application/vnd.jupyter.widget-view+json"], .jupyter-widgets').length,
     hrefs: [...document.querySelectorAll('a[href]')].map(a => a.href),
+    searches: [...document.querySelectorAll('.search-button-field, .search-button, ' +
+                                             'input[type="search"]')]
+                 .filter(e => e.getClientRects().length &&
+                              getComputedStyle(e).visibility !== 'hidden')
+                 .length,
     ids: [...document.querySelectorAll('[id], a[name]')].map(e => e.id || e.getAttribute('name')),
   };
 }"""
@@ -209,14 +220,39 @@ def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[P
     return problems
 
 
+#: The page's serious and critical violations, as axe-core (injected by the test) sees them.
+_AXE_RUN = """async () => {
+  const result = await axe.run(document, {resultTypes: ['violations']});
+  return result.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
+    .map(v => ({id: v.id, impact: v.impact, help: v.help,
+                nodes: v.nodes.map(n => n.target.join(' '))}));
+}"""
+
+
+def check_accessibility(page, axe_source: str) -> list[Problem]:
+    """axe-core's serious and critical violations on ``page`` (axe is added to it, not the site)."""
+    page.add_script_tag(content=axe_source)
+    found = page.evaluate(_AXE_RUN)
+    return [
+        Problem(
+            f"axe-{v['impact']}",
+            f"{v['id']}: {v['help']} ({len(v['nodes'])}: {', '.join(v['nodes'][:3])})",
+        )
+        for v in found
+    ]
+
+
 _REFRESH = re.compile(r'<meta\s+http-equiv="refresh"\s+content="\d+;\s*url=([^"]+)"', re.IGNORECASE)
 
 
-def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> PageReport:
+def check_page(
+    context, blocker: Blocker, root: Path, base: str, url: str, axe: str | None = None
+) -> PageReport:
     """Load ``url`` (a page of the site ``root`` served at ``base``) and report what is wrong.
 
-    A redirect page (``<meta http-equiv="refresh">``, the site's index.html) is checked for
-    its target only; the target is a page of its own.
+    ``axe``, axe-core's source, adds its serious and critical violations to the report. A
+    redirect page (``<meta http-equiv="refresh">``, the site's index.html) is checked for its
+    target only; the target is a page of its own.
     """
     report = PageReport(url)
     source = _local_file(root, base, url)
@@ -275,6 +311,16 @@ def check_page(context, blocker: Blocker, root: Path, base: str, url: str) -> Pa
     for text in seen["unresolved"]:  # a cross-reference Sphinx could not resolve: no link
         problems.append(Problem("broken-xref", text))
     problems.extend(check_links(root, base, page.url, seen["hrefs"], seen["ids"]))
+    for href in dict.fromkeys(seen["hrefs"]):
+        if urlsplit(href).scheme in ("http", "https") and is_placeholder(href):
+            problems.append(Problem("placeholder-link", href))
+    if seen["searches"] != 1:
+        problems.append(Problem("search-boxes", f"{seen['searches']} visible, one expected"))
+    if axe is not None:
+        try:
+            problems.extend(check_accessibility(page, axe))
+        except Exception as exc:  # axe itself failing must not pass for a clean page
+            problems.append(Problem("axe-error", repr(exc)))
     for loaded in dict.fromkeys(blocker.local[local_before:]):
         f = _local_file(root, base, loaded)
         report.local_bytes += f.stat().st_size if f.is_file() else 0
@@ -307,12 +353,13 @@ def check_figures(page) -> tuple[int, list[Problem]]:
         if shown == {first} or not decoded:
             problems.append(Problem("figure-scrub", f"{name}: the range input did not change it"))
         rng.fill("0")
+        before = frame.get_attribute("src")
         button = fig.locator("button")
         button.click()
         try:
             page.wait_for_function(
                 "([img, src]) => img.getAttribute('src') !== src",
-                arg=[frame.element_handle(), first],
+                arg=[frame.element_handle(), before],
                 timeout=5000,
             )
         except Exception:
@@ -320,6 +367,69 @@ def check_figures(page) -> tuple[int, list[Problem]]:
         if button.get_attribute("aria-pressed") == "true":
             button.click()  # pause again
     return n, problems
+
+
+_FOCUS = """() => {
+  const e = document.activeElement, fig = e && e.closest('.tg-static');
+  if (!fig) return null;
+  const style = getComputedStyle(e);
+  return {figure: fig.id, tag: e.tagName.toLowerCase(), ring: e.matches(':focus-visible') &&
+          style.outlineStyle !== 'none' && parseFloat(style.outlineWidth) >= 2,
+          src: fig.querySelector('img.tg-frame').getAttribute('src'),
+          value: fig.querySelector('input[type="range"]').value,
+          pressed: fig.querySelector('button').getAttribute('aria-pressed')};
+}"""
+
+
+def check_keyboard(page, max_tabs: int = 400) -> tuple[int, list[Problem]]:
+    """Work every static figure on ``page`` with the keyboard alone; returns (figures, problems).
+
+    Tab from the top of the page must reach each figure's controls, with a visible focus ring
+    (``:focus-visible`` and an outline at least 2 px wide); there an arrow key must move the
+    animation to another frame and Space must start it (and Space again pause it).
+    """
+    figures = page.eval_on_selector_all(".tg-static", "els => els.map(e => e.id)")
+    problems, reached = [], set()
+    page.evaluate("() => { document.activeElement && document.activeElement.blur(); }")
+    page.evaluate("() => window.scrollTo(0, 0)")
+    for _ in range(max_tabs):
+        if reached == set(figures):
+            break
+        page.keyboard.press("Tab")
+        here = page.evaluate(_FOCUS)
+        if here is None or here["figure"] in reached:
+            continue
+        name = here["figure"]
+        reached.add(name)
+        if not here["ring"]:
+            problems.append(
+                Problem("figure-focus", f"{name}: no visible focus ring on the {here['tag']}")
+            )
+        key = "ArrowLeft" if int(here["value"]) > 0 else "ArrowRight"
+        page.keyboard.press(key)
+        moved = page.evaluate(_FOCUS)
+        if moved is None or moved["src"] == here["src"] or moved["value"] == here["value"]:
+            problems.append(Problem("figure-keys", f"{name}: {key} did not move it"))
+            continue
+        page.keyboard.press(" ")
+        try:
+            page.wait_for_function(
+                "([id, src]) => { const f = document.getElementById(id);"
+                " return f.querySelector('img.tg-frame').getAttribute('src') !== src &&"
+                " f.querySelector('button').getAttribute('aria-pressed') === 'true'; }",
+                arg=[name, moved["src"]],
+                timeout=5000,
+            )
+        except Exception:
+            problems.append(Problem("figure-keys", f"{name}: Space did not start it"))
+            continue
+        page.keyboard.press(" ")
+        if page.evaluate(_FOCUS)["pressed"] != "false":
+            problems.append(Problem("figure-keys", f"{name}: Space again did not pause it"))
+    for name in figures:
+        if name not in reached:
+            problems.append(Problem("figure-focus", f"{name}: Tab never reached it"))
+    return len(figures), problems
 
 
 def pages_of(root: Path) -> list[Path]:

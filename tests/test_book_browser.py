@@ -8,6 +8,11 @@ tests check a copy of the site, taken under the build lock, so that a rebuild by
 in this tree cannot pull pages away mid-test. The instructor edition (``make
 book-instructor``) is built and checked the same way.
 
+Every page is also read by axe-core (npm, pinned by ``book/package-lock.json``, copied by
+``scripts/vendor-assets`` into ``book/test-vendor/``, outside what the site publishes), injected
+into the page by the test only; a serious or critical violation fails. The precomputed figures
+are worked with the keyboard alone.
+
 Failures leave a full-page screenshot and the console log of each failing page under
 ``test-artifacts/browser/``.
 """
@@ -15,6 +20,7 @@ Failures leave a full-page screenshot and the console log of each failing page u
 from __future__ import annotations
 
 import fcntl
+import json
 import re
 import shutil
 import subprocess
@@ -26,6 +32,7 @@ from site_browser import (
     CHROMIUM,
     Problem,
     check_figures,
+    check_keyboard,
     check_page,
     chromium,
     pages_of,
@@ -53,6 +60,7 @@ SOURCES = [
     "book/*.json",
     "book/*.svg",
 ]
+AXE = ROOT / "book" / "test-vendor" / "axe-core" / "axe.min.js"
 MB = 1024 * 1024
 SITE_LIMIT, PAGE_LIMIT = 60 * MB, 10 * MB
 
@@ -94,6 +102,19 @@ def _toc_files() -> list[str]:
 
     walk(yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf8")))
     return found
+
+
+@pytest.fixture(scope="session")
+def axe() -> str:
+    """axe-core's source, vendored from npm at the version book/package-lock.json pins."""
+    lock = json.loads((ROOT / "book" / "package-lock.json").read_text(encoding="utf8"))
+    version = lock["packages"]["node_modules/axe-core"]["version"]
+    if not AXE.is_file() or f"axe v{version}" not in AXE.read_text(encoding="utf8")[:200]:
+        run = subprocess.run(["bash", "scripts/vendor-assets"], cwd=ROOT, capture_output=True)
+        assert run.returncode == 0, "scripts/vendor-assets failed:\n" + run.stderr.decode()[-2000:]
+    source = AXE.read_text(encoding="utf8")
+    assert f"axe v{version}" in source[:200], f"{AXE} is not axe-core {version}"
+    return source
 
 
 @pytest.fixture(scope="session")
@@ -207,13 +228,38 @@ def test_site_and_pages_fit_the_size_limits(site):
     assert not heavy, f"pages over 10 MB: {heavy}"
 
 
-def test_every_page_is_clean_in_chromium_offline(site, served, browser):
+def test_the_site_publishes_no_test_tools_and_no_placeholder_buttons(site):
+    """axe-core is injected by the test only; no launch button leads to an address never set."""
+    leaked = [
+        f.relative_to(site).as_posix()
+        for f in site.rglob("*")
+        if f.is_file() and ("axe" in f.name.lower() or b"Deque Systems" in f.read_bytes())
+    ]
+    assert not leaked, f"the site publishes axe-core: {leaked}"
+    config = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf8"))
+    if not (config.get("repository") or {}).get("url"):
+        chapter = (site / "chapters" / "02_polynomials.html").read_text(encoding="utf8")
+        assert "launch-buttons" not in chapter and "repository-button" not in chapter
+        assert "btn-download-source-button" in chapter  # the download button stays
+
+
+def test_citations_read_as_authors_and_years(site):
+    chapter = (site / "chapters" / "04_flatness.html").read_text(encoding="utf8")
+    listing = (site / "bibliography.html").read_text(encoding="utf8")
+    text = re.sub(r"<[^>]+>", "", chapter + listing)
+    assert "Fliess et al. (1995)" in text and "(Lynch and Park, 2017)" in text.replace("\n", " ")
+    assert "Lynch and Park, 2017" in re.sub(r"<[^>]+>", "", listing)
+    keys = re.findall(r"\[(?:[A-Z][A-Za-z]*|v[A-Z]+)\d\d\]", text)  # alpha keys: [FLevineMR95]
+    assert not keys, f"citation keys instead of authors and years: {sorted(set(keys))}"
+
+
+def test_every_page_is_clean_in_chromium_offline(site, served, browser, axe):
     context, blocker = browser
     pages = pages_of(site)
     assert (site / "index.html") in pages and len(pages) >= 4
     failures = {}
     for page in pages:
-        report = check_page(context, blocker, site, served, _url(served, site, page))
+        report = check_page(context, blocker, site, served, _url(served, site, page), axe)
         if report.local_bytes >= PAGE_LIMIT:
             weight = f"{report.local_bytes / MB:.1f} MB with all it loads"
             report.problems.append(Problem("page-weight", weight))
@@ -248,6 +294,23 @@ def test_static_figures_scrub_and_play(site, served, browser):
     assert not failures, "\n".join(map(str, failures))
 
 
+def test_static_figures_work_from_the_keyboard(site, served, browser):
+    """Tab reaches every figure (focus ring visible), an arrow key moves it, Space plays it."""
+    context, blocker = browser
+    failures, total = [], 0
+    for page in _figure_pages(site):
+        report = check_page(context, blocker, site, served, _url(served, site, page))
+        n, problems = check_keyboard(report.page)
+        total += n
+        if problems:
+            report.problems.extend(problems)
+            _save_failure(report, site, page, prefix="keyboard__")
+            failures += [f"{page.name}: {p}" for p in problems]
+        report.page.close()
+    assert total >= 10  # every chapter with a figure
+    assert not failures, "\n".join(failures)
+
+
 def test_a_chapter_opened_from_disk_works_too(site, browser):
     """A reader with the site on a USB stick opens it as file://, with no server at all."""
     context, blocker = browser
@@ -273,6 +336,9 @@ BREAKAGE = {
     "exception": "<script>throw new Error('deliberately broken page');</script>",
     "inert-widget": '<script type="application/vnd.jupyter.widget-view+json">{}</script>',
     "external-request": '<script src="https://cdn.example.org/library.js"></script>',
+    "placeholder-link": '<a href="https://jupyterhub.example.edu/hub">a hub nobody set up</a>',
+    "search-boxes": '<input type="search" aria-label="a second search box">',
+    "axe-critical": '<button type="button"></button>',  # a button without a name
 }
 #: A page whose MathJax does not load leaves its TeX raw, as a CDN-loaded MathJax would offline.
 MATH_BREAKAGE = {"raw-math", "math-unrendered"}
@@ -289,17 +355,17 @@ def _break_page(html: str) -> str:
     return re.sub(r'"data:image/png;base64,[^"]+"', f'"{first}"', html)
 
 
-def test_the_checker_reports_a_deliberately_broken_page(site, browser, tmp_path):
+def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_path):
     context, blocker = browser
     copy = tmp_path / "site"
     shutil.copytree(site, copy)
     page = _figure_pages(copy)[0]
     with serve(copy) as base:
-        clean = check_page(context, blocker, copy, base, _url(base, copy, page))
+        clean = check_page(context, blocker, copy, base, _url(base, copy, page), axe)
         _, clean_figures = check_figures(clean.page)
         clean.page.close()
         page.write_text(_break_page(page.read_text(encoding="utf8")), encoding="utf8")
-        broken = check_page(context, blocker, copy, base, _url(base, copy, page))
+        broken = check_page(context, blocker, copy, base, _url(base, copy, page), axe)
         _, broken_figures = check_figures(broken.page)
         broken.page.close()
     # Only what the breakage added counts (the real page is judged by the tests above).
@@ -318,7 +384,7 @@ def test_instructor_edition_builds_without_warnings(instructor_build):
     assert instructor_build["ok"], "`make book-instructor` failed:\n" + _warnings(instructor_build)
 
 
-def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_site, browser):
+def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_site, browser, axe):
     site = instructor_site
     solutions = sorted((ROOT / "solutions").glob("*.ipynb"))
     assert solutions, "no solutions/*.ipynb"
@@ -331,7 +397,7 @@ def test_instructor_edition_adds_the_solutions_and_they_are_clean(instructor_sit
     failures = {}
     with serve(site) as base:
         for page in [site / "intro.html", *pages]:
-            report = check_page(context, blocker, site, base, _url(base, site, page))
+            report = check_page(context, blocker, site, base, _url(base, site, page), axe)
             if report.problems:
                 _save_failure(report, site, page, prefix="instructor__")
                 failures[page.name] = [str(p) for p in report.problems]
