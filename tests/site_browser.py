@@ -155,9 +155,11 @@ _INSPECT = """() => {
     widgets: document.querySelectorAll(
       'script[type="application/vnd.jupyter.widget-view+json"], .jupyter-widgets').length,
     hrefs: [...document.querySelectorAll('a[href]')].map(a => a.href),
+    // The page furniture's search boxes (the search page's own form, in the article, aside).
     searches: [...document.querySelectorAll('.search-button-field, .search-button, ' +
                                              'input[type="search"]')]
-                 .filter(e => e.getClientRects().length &&
+                 .filter(e => !e.closest('.bd-article, .bd-search-container') &&
+                              e.getClientRects().length &&
                               getComputedStyle(e).visibility !== 'hidden')
                  .length,
     ids: [...document.querySelectorAll('[id], a[name]')].map(e => e.id || e.getAttribute('name')),
@@ -222,7 +224,8 @@ def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[P
 
 #: The page's serious and critical violations, as axe-core (injected by the test) sees them.
 _AXE_RUN = """async () => {
-  const result = await axe.run(document, {resultTypes: ['violations']});
+  // No preload: axe would fetch the theme's @import-ed styles from a wrong URL (a 404).
+  const result = await axe.run(document, {resultTypes: ['violations'], preload: false});
   return result.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => ({id: v.id, impact: v.impact, help: v.help,
                 nodes: v.nodes.map(n => n.target.join(' '))}));

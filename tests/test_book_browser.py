@@ -346,7 +346,7 @@ MATH_BREAKAGE = {"raw-math", "math-unrendered"}
 
 def _break_page(html: str) -> str:
     """``html`` with each breakage, MathJax missing and a static figure's frames all the same."""
-    image = re.search(r'src="(\.\./_static/images/[^"]+)"', html).group(1)
+    image = "../_static/images/logo_binder.svg"  # an image the theme ships (nothing shows it)
     injected = "".join(s.replace("{image}", image) for s in BREAKAGE.values())
     html = html.replace("</main>", injected + "</main>", 1)
     html = html.replace("vendor/mathjax/tex-mml-chtml.js", "vendor/mathjax/not-there.js")
