@@ -16,9 +16,9 @@ sliders are one state. Elsewhere it keeps the slider form, with a line saying th
 needs JupyterLab. Bursts of slider or mouse events are coalesced by :class:`Throttle`, so a drag
 draws the newest state instead of queueing one draw per event, and each draw redraws only the
 artists that moved (:class:`~trajgen.widgets.blit.Blitter`).
-With ``TRAJGEN_STATIC=1`` (set by ``make book``) a figure displays as plain HTML: its default
-state as an image plus a precomputed, scrubbable animation of its main control, since the
-static site has no kernel to answer a slider.
+With ``TRAJGEN_STATIC=1`` (set by ``make book``) a figure displays as plain HTML: a precomputed,
+scrubbable animation of its main control that opens on its default state, since the static site
+has no kernel to answer a slider.
 """
 
 from __future__ import annotations
@@ -451,7 +451,7 @@ class InteractiveFigure:
         return f"{self.main_control} = {shown}"
 
     def static_html(self) -> str:
-        """Default state as an image plus a scrubbable animation of the main control."""
+        """A scrubbable animation of the main control, opening on the default state."""
         from .static import static_figure_html
 
         return static_figure_html(self)
