@@ -40,7 +40,7 @@ def test_a_wrong_function_shows_case_got_expected_and_tolerance(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "Question 1.2 (cubic_coeffs): 0 of 3 public cases pass."
     assert lines[1] == "Likely mistake: " + CATALOGUE["decreasing-powers"].text
-    assert lines[2] == "  FAIL chapter example: cubic_coeffs(0, 1, 4, 0, 2)"
+    assert lines[2] == "  FAIL chapter example: cubic_coeffs(0.0, 1.0, 4.0, 0.0, 2.0)"
     assert lines[3].split() == ["got", "[-0.75,", "2,", "1,", "0]"]
     assert lines[4].split() == ["expected", "[0,", "1,", "2,", "-0.75]"]
     assert lines[5].strip() == "tolerance  |got - expected| <= 1e-09 + 1e-06*|expected|"

@@ -99,7 +99,8 @@ def test_a_call_reports_results_errors_prints_and_time_outs_as_data():
 
     assert ks.call_case(stub, []) == {"status": "not_implemented", "error": "Question 9.9: hint"}
     r = ks.call_case(lambda: time.sleep(5), [], timeout=0.2)
-    assert r == {"status": "timeout", "error": "did not return within 0.2 s"}
+    assert (r["status"], r["error"]) == ("timeout", "did not return within 0.2 s")
+    assert "time.sleep(5)" in r["traceback"]  # the line that was running
 
 
 def test_the_traceback_starts_at_the_students_code():

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..check.compare import Tol, fmt
+from ..check.compare import Tol, literal
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 from .rational import nearest_float
@@ -48,12 +48,16 @@ class Case:
         Positions passed to the student as float numpy arrays rather than lists.
     meta : dict
         Extra facts the property checks need (not sent to the kernel).
+    why : str
+        Why the case is there, in a few words ("motion along +x: ydot = 0"), shown with a
+        failing case; empty for plain random draws.
     """
 
     label: str
     args: tuple
     array_args: tuple[int, ...] = ()
     meta: dict = field(default_factory=dict, compare=False)
+    why: str = field(default="", compare=False)
 
     def call_args(self) -> list:
         """The arguments as the student's function receives them."""
@@ -62,10 +66,13 @@ class Case:
         ]
 
     def call_text(self, name: str) -> str:
-        return f"{name}({', '.join(fmt(a, 5) for a in self.args)})"
+        """The call as Python text that reproduces it exactly
+        (:func:`~autograder.check.compare.literal`)."""
+        return f"{name}({', '.join(literal(a) for a in self.call_args())})"
 
     def to_json(self) -> dict:
-        return {"label": self.label, "args": list(self.args), "array_args": list(self.array_args)}
+        out = {"label": self.label, "args": list(self.args), "array_args": list(self.array_args)}
+        return out | ({"why": self.why} if self.why else {})
 
 
 @dataclass(frozen=True)
@@ -141,6 +148,9 @@ class FunctionQuestion:
     #: function whose answers are rational: the public data then stores the same doubles on
     #: every machine.
     exact: Callable | None = None
+    #: Its answer cell and each call may take this many times the usual time limits (a question
+    #: that asks for dense sampling); the question's text then says what size and speed fit.
+    time_factor: float = 1.0
     kind: str = "function"
 
     def expected(self, case: Case, *, exact: bool = False) -> list:
@@ -203,6 +213,9 @@ class ValueQuestion:
     reference: Callable[[dict], dict] | None = None
     #: ``picture(numbers, values)`` -> a feedback picture that does not reveal the answers.
     picture: Callable | None = None
+    #: Its answer cell may take this many times the usual time limit (see
+    #: :attr:`FunctionQuestion.time_factor`).
+    time_factor: float = 1.0
     kind: str = "value"
 
     @property

@@ -100,6 +100,7 @@ def _function_outcomes(spec, fn) -> list[tuple[str, Outcome]]:
                 parts = [got] if len(names) == 1 else got
                 if len(parts) == len(names):
                     outcome.mistakes = tuple(misconceptions.diagnose(parts, expected, wrongs, tols))
+        outcome.why = case.get("why", "")
         results.append((label, outcome))
     return results
 

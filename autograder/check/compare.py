@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
+
+from .known_errors import explain
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,8 @@ class Outcome:
     #: Keys of the named mistakes that explain a wrong value
     #: (:mod:`autograder.check.misconceptions`).
     mistakes: tuple[str, ...] = ()
+    #: Why the case is there (:attr:`autograder.authoring.spec.Case.why`).
+    why: str = ""
 
 
 def decode(value):
@@ -109,6 +114,69 @@ def fmt(value, digits: int = 6, limit: int = 8) -> str:
     if arr.size > limit:
         items.append(f"... ({arr.size} values)")
     return "[" + ", ".join(items) + "]"
+
+
+#: Denominators of the multiples of pi and of the fractions :func:`literal` writes exactly.
+_PI_DENOMINATORS = (1, 2, 3, 4, 6, 8, 12)
+_MAX_DENOMINATOR = 1000
+
+
+def _pi_text(k: int, d: int) -> str:
+    num = {1: "np.pi", -1: "-np.pi"}.get(k, f"{k} * np.pi")
+    return num if d == 1 else f"{num} / {d}"
+
+
+def _exact_text(v: float) -> str | None:
+    """``v`` as a multiple of pi or a small fraction whose Python text evaluates to exactly
+    ``v`` (``-np.pi / 2``, ``2 / 15``), or None."""
+    for d in _PI_DENOMINATORS:
+        k = round(v * d / math.pi)
+        if k and math.gcd(k, d) == 1 and abs(k) <= 4 * d:
+            pi_k = -math.pi if k == -1 else k * math.pi
+            if (pi_k if d == 1 else pi_k / d) == v:
+                return _pi_text(k, d)
+    q = Fraction(v).limit_denominator(_MAX_DENOMINATOR)
+    if q.denominator > 1 and q.numerator / q.denominator == v:
+        return f"{q.numerator} / {q.denominator}"
+    return None
+
+
+def literal(value) -> str:
+    """Python text that gives back exactly ``value`` when typed in, so that a printed failing
+    call reproduces: full precision (``repr``), multiples of pi and small fractions written as
+    such (``-np.pi / 2``, ``2 / 15``), arrays as ``np.array([...])`` or ``np.linspace(...)``."""
+    if isinstance(value, bool | np.bool_) or value is None or isinstance(value, str):
+        return repr(value)
+    if isinstance(value, int | np.integer):
+        return repr(int(value))
+    if isinstance(value, float | np.floating):
+        v = float(value)
+        if math.isnan(v):
+            return "np.nan"
+        if math.isinf(v):
+            return "np.inf" if v > 0 else "-np.inf"
+        text = repr(v)
+        if len(text.lstrip("-")) <= 7:  # short already: 0.5, 15.0, 2.444
+            return text
+        return _exact_text(v) or text
+    if isinstance(value, np.ndarray):
+        flat = value.astype(float).ravel()
+        if value.ndim == 1 and flat.size > 2 and flat[0] != flat[-1]:
+            again = np.linspace(flat[0], flat[-1], flat.size)
+            if np.array_equal(again, flat):
+                return f"np.linspace({literal(flat[0])}, {literal(flat[-1])}, {flat.size})"
+        return f"np.array({_list_text(value.tolist())})"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(literal(v) for v in value) + ("," if len(value) == 1 else "") + ")"
+    if isinstance(value, list):
+        return _list_text(value)
+    return repr(value)
+
+
+def _list_text(items) -> str:
+    if isinstance(items, list):
+        return "[" + ", ".join(_list_text(v) for v in items) + "]"
+    return literal(items)
 
 
 def describe_type(value) -> str:
@@ -251,12 +319,18 @@ def call_outcome(result: dict) -> Outcome | None:
         )
     if status == "timeout":
         return Outcome(
-            False, got="no result", problem=result.get("error", "timed out"), status="timeout"
+            False,
+            got="no result",
+            problem=result.get("error", "timed out"),
+            traceback=result.get("traceback", ""),
+            status="timeout",
         )
+    error = result.get("error", "an error")
+    ename, _, evalue = error.partition(": ")
     return Outcome(
         False,
-        got=f"raised {result.get('error', 'an error')}",
-        problem="the function raised an exception",
+        got=f"raised {error}",
+        problem=explain(ename, evalue) or "the function raised an exception",
         traceback=result.get("traceback", ""),
         status="error",
     )
@@ -296,6 +370,8 @@ def outcome_lines(label: str, o: Outcome, indent: str = "  ", *, reveal: bool = 
     """
     pad = indent + "     "
     lines = [f"{indent}FAIL {label}"]
+    if o.why:
+        lines.append(f"{pad}why        {o.why}")
     if o.got:
         lines.append(f"{pad}got        {o.got}")
     if o.expected and reveal:

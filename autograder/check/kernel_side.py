@@ -198,8 +198,12 @@ def call_case(fn, args, timeout=10.0):
         with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
             with time_limit(timeout):
                 value = fn(*args)
-    except CaseTimeout:
-        return {"status": "timeout", "error": f"did not return within {timeout:g} s"}
+    except CaseTimeout as exc:  # its traceback shows the line that was running
+        return {
+            "status": "timeout",
+            "error": f"did not return within {timeout:g} s",
+            "traceback": _student_traceback(exc),
+        }
     except NotImplementedError as exc:
         return {"status": "not_implemented", "error": _clip(_exc_text(exc), 500)}
     except KeyboardInterrupt:

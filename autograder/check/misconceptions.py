@@ -36,20 +36,37 @@ class Mistake:
         return f"{self.message} Hint: {self.hint}"
 
 
-def close(got, expected, tol: Tol) -> bool:
-    """Whether numeric ``got`` is within ``tol`` of ``expected`` (same shape, finite)."""
+def close(got, expected, tol: Tol, *, same_nan: bool = False) -> bool:
+    """Whether numeric ``got`` is within ``tol`` of ``expected`` (same shape, finite).
+
+    ``same_nan``: a value that is not finite (NaN, an infinity) counts as close to the same one
+    at the same place; for matching a student's result with a mistake's, which may be NaN where
+    the mistake divides 0 by 0.
+    """
     arr, _ = as_array(got)
     if arr is None:
         return False
     exp = np.asarray(expected, dtype=float)
     if exp.ndim == 0 and arr.size == 1:
         arr = arr.reshape(())
-    if arr.shape != exp.shape or not np.all(np.isfinite(arr)) or not np.all(np.isfinite(exp)):
+    if arr.shape != exp.shape:
         return False
+    finite = np.isfinite(arr) & np.isfinite(exp)
+    if not np.all(finite):
+        if not same_nan:
+            return False
+        both_nan = np.isnan(arr) & np.isnan(exp)
+        if not np.all(finite | both_nan | (arr == exp)):
+            return False
+        arr, exp = arr[finite], exp[finite]
     err = np.abs(arr - exp)
     if tol.angle:
         err = np.abs((arr - exp + np.pi) % (2 * np.pi) - np.pi)
     return bool(np.all(err <= tol.atol + tol.rtol * np.abs(exp)))
+
+
+def _fits(got, version, tol: Tol) -> bool:
+    return close(got, version, tol, same_nan=True)
 
 
 def component_mistakes(got: list, expected: list, wrongs: dict, tols: list[Tol]) -> list:
@@ -69,19 +86,30 @@ def component_mistakes(got: list, expected: list, wrongs: dict, tols: list[Tol])
     Returns
     -------
     list
-        Per component a key or None. A component counts for a mistake when it is wrong, a
-        version of that mistake differs there from the reference and fits the student's value,
-        and no other mistake's version fits it too.
+        Per component a key or None. When a version of exactly one mistake fits the whole
+        result, that mistake explains every wrong component: what else is wrong is its side
+        effect (a heading off by pi flips a turn rate computed from it), not a second mistake.
+        Otherwise a component counts for a mistake when it is wrong, a version of that mistake
+        differs there from the reference and fits the student's value, and no other mistake's
+        version fits it too.
     """
+    wrong = [not close(g, e, tol) for g, e, tol in zip(got, expected, tols)]
+    whole = [
+        key
+        for key, versions in wrongs.items()
+        if any(all(_fits(g, w_i, tol) for g, w_i, tol in zip(got, w, tols)) for w in versions)
+    ]
+    if any(wrong) and len(whole) == 1:
+        return [whole[0] if w else None for w in wrong]
     out = []
     for i, (g, e, tol) in enumerate(zip(got, expected, tols)):
-        if close(g, e, tol):
+        if not wrong[i]:
             out.append(None)
             continue
         fits = [
             key
             for key, versions in wrongs.items()
-            if any(not close(w[i], e, tol) and close(g, w[i], tol) for w in versions)
+            if any(not close(w[i], e, tol) and _fits(g, w[i], tol) for w in versions)
         ]
         out.append(fits[0] if len(fits) == 1 else None)
     return out

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from ..check.compare import outcome_lines
 from ..check.misconceptions import lines as mistake_lines
+from ..running.causes import VECTORISE
 from ..running.grade import GradeResult, Group, QuestionResult
 from .feedback_plot import html_with_image
 
@@ -38,7 +39,13 @@ def _group_lines(g: Group, *, reveal: bool = True, indent: str = "  ") -> list[s
     if failing and len(not_done) == len(failing):
         lines.append(f"{indent}  (not done yet: NotImplementedError)")
         return lines
+    before = None
     for label, o in failing[: SHOWN[g.kind]]:
+        same = (o.got, o.problem, o.traceback, o.mistakes, o.status)
+        if same == before and o.status in ("error", "timeout", "missing"):
+            lines.append(f"{indent}  FAIL {label}: the same as above")
+            continue
+        before = same
         lines += outcome_lines(label, o, indent + "  ", reveal=reveal)
     if len(failing) > SHOWN[g.kind]:
         lines.append(f"{indent}  ... and {len(failing) - SHOWN[g.kind]} more failing")
@@ -54,8 +61,15 @@ def _group_mistakes(g: Group) -> list[str]:
     return sorted(counts, key=lambda k: -counts[k])
 
 
+def cause_lines(q: QuestionResult, indent: str = "  ") -> list[str]:
+    """The question's real cause (:attr:`QuestionResult.cause`): ``Cause: ...`` and its
+    explanation."""
+    return [f"{indent}{'Cause: ' if i == 0 else '  '}{ln}" for i, ln in enumerate(q.cause)]
+
+
 def question_lines(q: QuestionResult, *, reveal: bool = True) -> list[str]:
     lines = [f"{q.qid} {q.title}: {_pts(q.score)} / {q.points:g}"]
+    lines += cause_lines(q)
     if q.void and not q.summary.endswith(q.void):
         lines.append(f"  scored 0: {q.void}")
     lines += mistake_lines(q.mistakes)
@@ -78,8 +92,9 @@ def notebook_lines(result: GradeResult) -> list[str]:
     lines = []
     for c in result.cells:
         lines.append(f"  cell {c.cell} (`{c.first_line}`) {c.error}")
-        if c.note:
-            lines.append(f"      {c.note}")
+        for extra in (c.where, c.known, c.note):
+            if extra:
+                lines.append(f"      {extra}")
         if c.traceback:
             lines += ["      " + ln for ln in c.traceback.rstrip().splitlines()[-12:]]
     if result.unfinished:
@@ -107,6 +122,8 @@ def sandbox_lines(result: GradeResult) -> list[str]:
         where = f"cell {lim['cell']}" if lim["cell"] else "grading"
         detail = f" ({lim['detail']})" if lim.get("detail") else ""
         lines.append(f"LIMIT: {where} hit {lim['text']}{detail}")
+        if lim.get("where"):
+            lines.append(f"  {lim['where']}: {VECTORISE}")
     return lines
 
 
@@ -156,7 +173,13 @@ def gradescope(result: GradeResult) -> dict:
                     "max_score": float(q.points),
                     "status": "failed",
                     "output": "\n".join(
-                        t for t in (q.summary, q.void and f"scored 0: {q.void}") if t
+                        t
+                        for t in (
+                            *cause_lines(q, ""),
+                            q.summary,
+                            q.void and f"scored 0: {q.void}",
+                        )
+                        if t
                     ),
                     "visibility": "visible",
                 }
@@ -172,6 +195,8 @@ def gradescope(result: GradeResult) -> dict:
                 text.insert(0, f"FLAG: {q.flag}")
             if q.summary and k == 1:
                 text.insert(0, q.summary)
+            if k == 1:
+                text[:0] = cause_lines(q, "")
             test = {
                 "name": f"{q.qid} {q.title}: {GROUP_NAMES[g.kind]}",
                 "number": f"{q.qid}.{k}",
@@ -213,6 +238,7 @@ def gradescope(result: GradeResult) -> dict:
             "flags": result.flags,
             "flagged_ids": [q.flag_id for q in result.questions if q.flag],
             "mistakes": {q.qid: q.mistakes for q in result.questions if q.mistakes},
+            "causes": {q.qid: q.cause for q in result.questions if q.cause},
             "pictures": {q.qid: q.picture for q in result.questions if q.picture},
         },
     }

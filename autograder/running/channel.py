@@ -31,7 +31,7 @@ KERNEL_SIDE_SOURCE = Path(kernel_side.__file__).read_text(encoding="utf-8")
 CALL_KEYS = {
     "ok": ({"status", "value", "printed"}, set()),
     "error": ({"status", "error"}, {"traceback", "printed"}),
-    "timeout": ({"status", "error"}, set()),
+    "timeout": ({"status", "error"}, {"traceback"}),
     "not_implemented": ({"status", "error"}, set()),
 }
 MAX_NAMES = 200

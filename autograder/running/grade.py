@@ -27,7 +27,7 @@ from ..check.compare import Outcome, call_outcome, compare_item, compare_outputs
 from ..exercises import EXERCISES
 from ..reporting import feedback_plot
 from ..sandbox import Limits
-from . import channel, diagnose, runner, scan, students
+from . import causes, channel, diagnose, runner, scan, students
 from .submission import code_cells, identify, parse
 
 #: What to do with a question whose answer uses the reference or the grader's internals.
@@ -77,6 +77,9 @@ class QuestionResult:
     groups: list[Group] = field(default_factory=list)
     #: One sentence when the whole question failed for one reason (not done, missing, ...).
     summary: str = ""
+    #: The real cause, named first in the question's section: the cell or the calls that
+    #: raised (the exception, the student's line, the cell), a failed import, a time limit.
+    cause: list[str] = field(default_factory=list)
     #: Why the question scores 0 whatever its checks say (the answer used the reference, or
     #: the notebook tampered with its grading).
     void: str = ""
@@ -116,6 +119,9 @@ class CellProblem:
     error: str
     traceback: str = ""
     note: str = ""
+    #: The student's line that raised or was running, and the known reason of the error.
+    where: str = ""
+    known: str = ""
 
 
 @dataclass
@@ -245,21 +251,68 @@ def grade_file(
     return result
 
 
+@dataclass
+class _Notebook:
+    """The submission's code cells as they ran: their sources, their runs, the answer cells of
+    each question, and the names a cell that raised left undefined (name -> cell, failure)."""
+
+    cells: list[tuple[int, str]]
+    answers: dict[str, list[int]]
+    runs: dict[int, runner.CellRun] = field(default_factory=dict)
+    undefined: dict[str, tuple[int, causes.Failure]] = field(default_factory=dict)
+
+    def failure(self, number: int) -> causes.Failure:
+        run = self.runs[number]
+        return causes.failure(
+            run.ename, run.evalue, run.traceback, self.cells, number, self.undefined
+        )
+
+    def call_failure(self, call: dict, qid: str) -> causes.Failure:
+        ename, _, evalue = str(call.get("error", "")).partition(": ")
+        answer = (self.answers.get(qid) or [None])[0]
+        return causes.failure(
+            ename,
+            evalue,
+            call.get("traceback", ""),
+            self.cells,
+            None,
+            self.undefined,
+            prefer=answer,
+        )
+
+
+def _answer_cells(nb, ex: Exercise) -> dict[str, list[int]]:
+    """Question id -> the cells that answer it: marked as its answer, or defining its names."""
+    out: dict[str, list[int]] = {q.qid: [] for q in ex.questions}
+    for number, cell in enumerate(nb.cells, start=1):
+        if cell.cell_type != "code":
+            continue
+        marked = cell.get("metadata", {}).get("trajgen", {})
+        marked = marked.get("question") if isinstance(marked, dict) else None
+        for q in ex.questions:
+            if marked == q.qid or causes.defines(cell.source, q.names):
+                out[q.qid].append(number)
+    return out
+
+
 def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits, ctx) -> None:
     hidden = hidden_cases(ex, result.seed)
     cells = code_cells(nb)
+    book = _Notebook(cells, _answer_cells(nb, ex))
+    factor = {n: q.time_factor for q in ex.questions for n in book.answers[q.qid]}
     ch = channel.Channel.new()
     specs = []
     for q in ex.questions:
-        spec = {"qid": q.qid, "kind": q.kind, "names": q.names, "timeout": limits.case}
+        call_time = limits.for_question(q.time_factor)[1]
+        spec = {"qid": q.qid, "kind": q.kind, "names": q.names, "timeout": call_time}
         if isinstance(q, FunctionQuestion):
             spec["cases"] = [c.to_json() for c in (*q.public, *hidden[q.qid])]
             spec["isolate"] = q.isolate
         specs.append(spec)
     sources = [src for _, src in cells] + [ch.grader_cell(s) for s in specs]
     n_student = len(cells)
-    timeouts = [limits.cell] * n_student + [
-        limits.case * max(1, len(s.get("cases", []))) + 10 for s in specs
+    timeouts = [limits.for_question(factor.get(n, 1.0))[0] for n, _ in cells] + [
+        s["timeout"] * max(1, len(s.get("cases", []))) + 10 for s in specs
     ]
     try:
         execution = runner.execute(
@@ -273,10 +326,11 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits, ctx) 
     except runner.KernelUnavailable as exc:
         raise CannotGrade(str(exc)) from None
     for (number, src), run in zip(cells, execution.runs[:n_student]):
-        _note_cell(result, number, src, run)
-        _note_limit(result, number, run, limits)
+        book.runs[number] = run
+        _note_cell(result, book, number, src, run)
+        _note_limit(result, number, run, book)
     for q, spec, run in zip(ex.questions, specs, execution.runs[n_student:]):
-        _note_limit(result, 0, run, limits)
+        _note_limit(result, 0, run, book)
         payload, tampered = ch.read(run.marked, spec)
         if tampered:
             result.integrity.append(f"question {q.qid}: {tampered}")
@@ -286,9 +340,13 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits, ctx) 
                 QuestionResult(q.qid, q.title, q.points, q.names, summary=why, void=tampered)
             )
         elif isinstance(q, FunctionQuestion):
-            result.questions.append(_score_function(q, hidden[q.qid], payload))
+            res = _score_function(q, hidden[q.qid], payload)
+            _function_cause(q, res, payload, book, spec["timeout"])
+            result.questions.append(res)
         else:
-            result.questions.append(_score_values(q, payload, ctx))
+            res = _score_values(q, payload, ctx)
+            _value_cause(q, res, book)
+            result.questions.append(res)
 
 
 def _lost(run: runner.CellRun, q) -> str:
@@ -304,15 +362,16 @@ def _lost(run: runner.CellRun, q) -> str:
     return f"grading {what} produced no result ({run.ename}: {run.evalue})".rstrip(": ()")
 
 
-def _note_cell(result: GradeResult, number: int, src: str, run: runner.CellRun) -> None:
+def _note_cell(result: GradeResult, book: _Notebook, number: int, src: str, run) -> None:
     if run.status == "ok":
         return
     if run.status == "error" and run.ename == "NotImplementedError":
         result.unfinished.append(number)
         return
     first = next((ln.strip() for ln in src.splitlines() if ln.strip()), "")
+    failure = book.failure(number)
     error = {
-        "error": f"raised {run.ename}: {run.evalue}".rstrip(": "),
+        "error": f"raised {failure.error}",
         "timeout": "ran out of time and was interrupted",
         "unresponsive": "ran out of time and the kernel did not respond to an interrupt",
         "died": "ended the kernel (os._exit, a crash, or memory)",
@@ -324,7 +383,21 @@ def _note_cell(result: GradeResult, number: int, src: str, run: runner.CellRun) 
         error = f"broke the kernel: {run.cause}"
     elif run.limit and run.status == "error":
         error += f" (it hit {run.limit_text})"
-    result.cells.append(CellProblem(number, first[:70], run.status, error, run.traceback, run.note))
+    if run.status == "error":
+        for name in causes.bound_from(src, causes.raised_at(run.traceback, book.cells, number)):
+            book.undefined.setdefault(name, (number, failure))
+    result.cells.append(
+        CellProblem(
+            number,
+            first[:70],
+            run.status,
+            error,
+            run.traceback,
+            run.note,
+            where=failure.where if run.status == "error" else causes.running(failure.where),
+            known=failure.known if run.status == "error" else "",
+        )
+    )
 
 
 def _missing(q, payload, name) -> str:
@@ -364,6 +437,7 @@ def _score_function(q: FunctionQuestion, hidden, payload) -> QuestionResult:
         if o is None:
             got = decode(call["value"])
             o = compare_outputs(got, q.expected(case), names, tols)
+        o.why = case.why
         outcomes.append((f"{case.label}: {case.call_text(q.name)}", o))
         gots.append(got if call.get("status") == "ok" else _NO_RESULT)
     n_pub = len(q.public)
@@ -452,19 +526,98 @@ def _score_values(q: ValueQuestion, payload, ctx) -> QuestionResult:
     res.groups = [Group("answers", 1.0, cases)]
     diagnose.annotate_values(q, ctx, got, cases, res)
     if len(unanswered) == len(q.items):
-        res.summary = f"not done yet: {', '.join(unanswered)} not answered"
+        res.summary = f"{', '.join(unanswered)} not answered"
     return res
 
 
-def _note_limit(result: GradeResult, number: int, run: runner.CellRun, limits: Limits) -> None:
-    """Record the limit a cell hit (``number`` 0: a grading cell), once per limit and cell."""
+def _note_limit(result: GradeResult, number: int, run: runner.CellRun, book: _Notebook) -> None:
+    """Record the limit a cell hit (``number`` 0: a grading cell), once per limit and cell,
+    with the line that was running when it was a time limit."""
     if not run.limit or (run.status == "not_run" and result.limits):
         return
-    entry = {"limit": run.limit, "cell": number, "text": limits.describe(run.limit)}
+    entry = {"limit": run.limit, "cell": number, "text": run.limit_text}
     if run.limit_detail:
         entry["detail"] = run.limit_detail
+    if number and run.limit == "cell_time":
+        entry["where"] = causes.running(book.failure(number).where)
     if entry not in result.limits:
         result.limits.append(entry)
+
+
+def _calls_share(k: int, n: int) -> str:
+    return "every call" if k == n else f"{k} of {n} calls"
+
+
+def _function_cause(q: FunctionQuestion, res: QuestionResult, payload, book, seconds) -> None:
+    """Name what made the function's cases fail, before the cases: the cell that failed before
+    defining it, or the error (and its line) the calls raised, or the time-outs."""
+    if payload.get("status") == "missing":
+        for number in book.answers[q.qid]:
+            failed = _cell_failed(book, number)
+            if failed:
+                what, where, notes = failed
+                res.cause = [f"`{q.name}` was never defined: cell {number} {what} {where}".rstrip()]
+                res.cause += notes
+                res.summary = ""
+                return
+        return
+    calls = payload.get("cases") or []
+    errors = [c for c in calls if c.get("status") == "error"]
+    if errors:
+        f, k = causes.most_common([book.call_failure(c, q.qid) for c in errors])
+        res.cause.append(f"{_calls_share(k, len(calls))} raised {f.error} {f.where}".rstrip())
+        res.cause += [f.known] if f.known else []
+        if len(errors) > k:
+            res.cause.append(f"({len(errors) - k} other calls raised other errors: see below)")
+    slow = [c for c in calls if c.get("status") == "timeout"]
+    if slow:
+        where = causes.running(book.call_failure(slow[0], q.qid).where)
+        share = _calls_share(len(slow), len(calls))
+        res.cause.append(f"{share} did not return within {seconds:g} s {where}".rstrip())
+        res.cause.append(f"Hint: {causes.VECTORISE}.")
+
+
+def _value_cause(q: ValueQuestion, res: QuestionResult, book) -> None:
+    """Name the failure of the cell that computes the answers, before the answers: a crashed
+    cell is not an unanswered question. The stub (NotImplementedError) is "not done yet"."""
+    for number in book.answers[q.qid]:
+        run = book.runs.get(number)
+        if run is not None and run.status == "error" and run.ename == "NotImplementedError":
+            if res.summary:  # the answer is still the stub
+                res.summary = f"not done yet: {res.summary}"
+            return
+        failed = _cell_failed(book, number)
+        if not failed:
+            continue
+        what, where, notes = failed
+        res.cause = [f"cell {number} {what} {where}".rstrip(), *notes]
+        for g in res.groups:
+            for _, o in g.cases:
+                if o.status in ("missing", "not_implemented"):
+                    o.status, o.got = "error", "not set"
+                    o.problem = f"not assigned: cell {number} {what} before it was"
+        res.summary = ""
+        return
+    for g in res.groups:  # the cell ran, not the stub: the answers were left None
+        for _, o in g.cases:
+            if o.status == "not_implemented":
+                o.status, o.problem = "wrong", "None: the answer cell ran without setting it"
+
+
+def _cell_failed(book: _Notebook, number: int) -> tuple[str, str, list[str]] | None:
+    """What cell ``number`` did instead of finishing, ``(what, where, notes)``, or None when it
+    finished (or is the stub, which raises NotImplementedError)."""
+    run = book.runs.get(number)
+    if run is None or run.status == "ok" or run.ename == "NotImplementedError":
+        return None
+    f = book.failure(number)
+    if run.status == "error":
+        return f"raised {f.error}", f.where, [f.known] if f.known else []
+    if run.limit:
+        hint = [f"Hint: {causes.VECTORISE}."] if run.limit == "cell_time" else []
+        return f"hit {run.limit_text}", causes.running(f.where), hint
+    what = {"not_run": "was not run", "died": "ended the kernel"}.get(run.status, "ran out of time")
+    return what, "", []
 
 
 def _scan(nb, ex: Exercise, result: GradeResult) -> None:

@@ -136,11 +136,20 @@ class _Sink:
         }
 
 
+#: Seconds nbclient waits for a cell's last output: usually, and after interrupting a cell that
+#: ran out of time (IPython then formats the traceback that shows the line that was running).
+IOPUB_WAIT, INTERRUPTED_IOPUB_WAIT = 2, 8
+
+
 class _Client(NotebookClient):
     """nbclient that keeps streams and errors in bounded sinks instead of the notebook."""
 
     def setup_sinks(self, sinks: dict[int, _Sink]) -> None:
         self.sinks = sinks
+
+    async def _async_handle_timeout(self, timeout, cell=None):
+        self.iopub_timeout = INTERRUPTED_IOPUB_WAIT  # until the next cell starts
+        return await super()._async_handle_timeout(timeout, cell)
 
     def output(self, outs, msg, display_id, cell_index):
         sink = self.sinks.get(cell_index)
@@ -158,6 +167,15 @@ class _Client(NotebookClient):
 
     def clear_output(self, outs, msg, cell_index):
         return None
+
+
+def _asks_exit(reply: dict) -> bool:
+    """Whether a cell called ``exit()`` or ``quit()``: IPython then ends the kernel."""
+    payload = reply.get("content", {}).get("payload") or []
+    return any(
+        isinstance(p, dict) and p.get("source") == "ask_exit" and not p.get("keepkernel")
+        for p in payload
+    )
 
 
 def _limit_of(run: CellRun) -> str:
@@ -203,7 +221,7 @@ class _Pass:
                 "evalue": "time limit reached",
                 "traceback": [],
             },
-            iopub_timeout=2,
+            iopub_timeout=IOPUB_WAIT,
             startup_timeout=60,
             shutdown_kernel="immediate",
             record_timing=False,
@@ -294,6 +312,7 @@ class _Pass:
                 )
                 sinks[i] = _Sink(keep, cap, self.marker if i in self.marked else None, flood)
                 watchdog.current = i
+                client.iopub_timeout = IOPUB_WAIT
                 t0 = time.monotonic()
                 try:
                     client.execute_cell(cell, i, store_history=i not in self.quiet)
@@ -335,6 +354,11 @@ class _Pass:
                     return runs, i, False
                 run = self._record(i, sinks[i], time.monotonic() - t0)
                 run.limit = _limit_of(run)
+                if _asks_exit(self.replies.get(i, {})):
+                    # The kernel stops a moment later, in whichever cell runs next: charge this one.
+                    run.status, run.cause = "died", "exit() ends the kernel"
+                    runs.append(run)
+                    return runs, i, False
                 if watchdog.tripped:  # the reply came, but the kernel is gone
                     run.status, run.limit = "died", watchdog.tripped
                     run.limit_detail = watchdog.detail
@@ -440,7 +464,7 @@ def execute(
                         CellRun(i, "not_run", note="not run: the notebook's time was up")
                         for i in range(len(runs), len(sources))
                     ]
-                    return _described(Execution(runs, attempt, events), limits)
+                    return _described(Execution(runs, attempt, events), limits, timeouts)
                 bad = runs[lost]
                 what = (
                     "the kernel died"
@@ -460,11 +484,11 @@ def execute(
         CellRun(i, "not_run", note="not run: the kernel was lost too many times")
         for i in range(len(runs), len(sources))
     ]
-    return _described(Execution(runs, max_restarts, events), limits)
+    return _described(Execution(runs, max_restarts, events), limits, timeouts)
 
 
-def _described(execution: Execution, limits: Limits) -> Execution:
-    for run in execution.runs:
+def _described(execution: Execution, limits: Limits, timeouts: list[float]) -> Execution:
+    for run, seconds in zip(execution.runs, timeouts):
         if run.limit:
-            run.limit_text = limits.describe(run.limit)
+            run.limit_text = limits.describe(run.limit, seconds)
     return execution

@@ -52,6 +52,14 @@ class Limits:
     disk: int = 200
     kept_output: int = 20_000
 
-    def describe(self, limit: str) -> str:
-        """Words for ``limit`` (a key of :data:`LIMIT_TEXT`) with its value."""
+    def describe(self, limit: str, seconds: float | None = None) -> str:
+        """Words for ``limit`` (a key of :data:`LIMIT_TEXT`) with its value; ``seconds``: the
+        time a cell had when its question allows it more than :attr:`cell`."""
+        if limit == "cell_time" and seconds is not None and seconds != self.cell:
+            return f"the time limit of this cell ({seconds:g} s)"
         return LIMIT_TEXT[limit].format(**vars(self))
+
+    def for_question(self, factor: float) -> tuple[float, float]:
+        """Time for the answer cell and for each call [s] of a question that may take ``factor``
+        times the usual (:attr:`autograder.authoring.spec.FunctionQuestion.time_factor`)."""
+        return self.cell * factor, self.case * factor
