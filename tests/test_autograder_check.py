@@ -40,12 +40,14 @@ def test_a_wrong_function_shows_case_got_expected_and_tolerance(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "Question 1.2 (cubic_coeffs): 0 of 3 public cases pass."
     assert lines[1] == "Likely mistake: " + CATALOGUE["decreasing-powers"].text
+    # The call as typed back in, and why the case is there.
     assert lines[2] == "  FAIL chapter example: cubic_coeffs(0.0, 1.0, 4.0, 0.0, 2.0)"
-    assert lines[3].split() == ["got", "[-0.75,", "2,", "1,", "0]"]
-    assert lines[4].split() == ["expected", "[0,", "1,", "2,", "-0.75]"]
-    assert lines[5].strip() == "tolerance  |got - expected| <= 1e-09 + 1e-06*|expected|"
-    assert lines[6].strip() == "problem    largest error 1 at index 1 (allowed 1e-06)"
-    assert lines[7].strip() == "looks like decreasing powers"
+    assert lines[3].strip() == "why        the chapter's worked example"
+    assert lines[4].split() == ["got", "[-0.75,", "2,", "1,", "0]"]
+    assert lines[5].split() == ["expected", "[0,", "1,", "2,", "-0.75]"]
+    assert lines[6].strip() == "tolerance  |got - expected| <= 1e-09 + 1e-06*|expected|"
+    assert lines[7].strip() == "problem    largest error 1 at index 1 (allowed 1e-06)"
+    assert lines[8].strip() == "looks like decreasing powers"
 
 
 def test_an_exception_is_reported_after_the_case_with_its_traceback(capsys):

@@ -14,6 +14,7 @@ import pytest
 from submissions import cache
 from submissions.inprocess import exec_notebook
 from submissions.mutants import FILES, WRONG
+from submissions.sections import detail_sections
 
 from autograder.check import evaluate
 from autograder.exercises import EXERCISES
@@ -39,26 +40,6 @@ def graded():
 
 def scores(result):
     return {q.qid: q.score for q in result.questions}
-
-
-def detail_sections(report: str) -> dict[str, str]:
-    """Question id -> its detail section in the terminal report."""
-    sections, current = {}, None
-    for line in report.splitlines():
-        head = line.split(" ", 1)[0]
-        if (
-            head
-            and head[0].isdigit()
-            and "." in head
-            and line.rstrip().endswith(tuple(f"/ {p:g}" for p in (2, 3, 4)))
-        ):
-            current = head
-            sections[current] = ""
-        elif line.startswith("Notebook cells"):
-            current = None
-        elif current:
-            sections[current] += line + "\n"
-    return sections
 
 
 @pytest.mark.parametrize("key", sorted(FILES))
@@ -111,9 +92,10 @@ def test_a_failure_shows_case_got_expected_and_tolerance_before_any_traceback(gr
     # Moving left: arctan puts the heading in the wrong half-plane.
     block = text[text.index("FAIL moving left and down") :]
     lines = [ln.strip() for ln in block.splitlines()[:6]]
-    assert lines[1].startswith("got") and "0.463648" in lines[1]
-    assert lines[2].startswith("expected") and "-2.67795" in lines[2]
-    assert lines[3].startswith("tolerance") and "modulo 2 pi" in lines[3]
+    assert lines[1] == "why        xd < 0: arctan(yd / xd) is off by pi here"
+    assert lines[2].startswith("got") and "0.463648" in lines[2]
+    assert lines[3].startswith("expected") and "-2.67795" in lines[3]
+    assert lines[4].startswith("tolerance") and "modulo 2 pi" in lines[4]
     # The case at t = 0 divides by xd = 0: the exception comes after the case and what it got.
     block = text[text.index("FAIL homework, t = 0") :]
     order = [block.index(w) for w in ("got", "raised ZeroDivisionError", "traceback:")]

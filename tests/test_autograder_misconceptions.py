@@ -91,9 +91,34 @@ def test_mistakes_on_different_outputs_are_named_together():
     q = _flat_question()
     case = q.public[2]  # moving left and down
     theta, V, omega = tg.flat_to_state_input(*case.args)
-    got = [float(np.arctan(case.args[1] / case.args[0])), V, -omega]
+    got = [float(np.arctan(case.args[1] / case.args[0])), V, omega * V]
     keys = diagnose(got, q.expected(case), q.wrongs(case), [o.tol for o in q.outputs])
-    assert keys == ["atan", "omega-sign"]
+    assert keys == ["atan", "omega-over-V"]
+
+
+def test_a_mistake_that_explains_the_whole_result_explains_its_side_effects_away():
+    q = _flat_question()
+    case = q.public[2]  # moving left and down: arctan's heading is off by pi
+    theta, V, omega = tg.flat_to_state_input(*case.args)
+    tols = [o.tol for o in q.outputs]
+    # A turn rate worked out from that heading flips sign: a side effect, not a second mistake.
+    got = [float(np.arctan(case.args[1] / case.args[0])), V, -omega]
+    assert diagnose(got, q.expected(case), q.wrongs(case), tols) == ["atan"]
+    # The sign flip alone, with the right heading, is the omega-sign mistake.
+    assert diagnose([theta, V, -omega], q.expected(case), q.wrongs(case), tols) == ["omega-sign"]
+
+
+def test_a_mistake_that_divides_zero_by_zero_is_recognised_by_its_nan():
+    """Generic support for 0 / 0 (a speed rescaled where omega = 0, V = yd / sin(theta) on the
+    x axis): a NaN fits a mistake's NaN at the same place, never the reference."""
+    tol = Tol(1e-6, 1e-9)
+    expected = [np.array([1.0, 2.0, 3.0])]
+    wrongs = {"zero-over-zero": [[np.array([1.0, np.nan, 3.0])]], "other": [[np.array([9.0] * 3)]]}
+    assert diagnose([np.array([1.0, np.nan, 3.0])], expected, wrongs, [tol]) == ["zero-over-zero"]
+    assert diagnose([np.array([np.nan, 2.0, 3.0])], expected, wrongs, [tol]) == []
+    assert not close(np.array([1.0, np.nan]), np.array([1.0, np.nan]), tol)  # never "right"
+    assert close(np.array([1.0, np.nan]), np.array([1.0, np.nan]), tol, same_nan=True)
+    assert not close(np.array([np.inf]), np.array([-np.inf]), tol, same_nan=True)
 
 
 def test_a_value_two_mistakes_would_explain_is_not_named():

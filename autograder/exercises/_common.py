@@ -22,6 +22,38 @@ DECREASING_POWERS = Mistake(
 )
 
 
+DURATION_15 = Mistake(
+    "duration-15",
+    "T hard-coded to 15",
+    "Your duration is 15 s whatever the T you are given: the homework's value is written into "
+    "the code.",
+    "Use the duration you are given (the argument T, or your numbers) wherever a duration "
+    "appears.",
+    may_coincide=True,  # right wherever T is 15
+)
+ONE_ELEMENT = Mistake(
+    "one-element-arrays",
+    "one-element arrays",
+    "Your arrays have one row of one element per time (shape (N, 1)): each value was stored "
+    "as a one-element array instead of a number.",
+    "Evaluate on the whole array t at once (numpy functions take arrays), or store plain "
+    "numbers (value.item()).",
+)
+#: The homework's duration [s], the one :data:`DURATION_15` writes into the code.
+HOMEWORK_T = 15.0
+
+
+def duration(T: float, mistake=None) -> float:
+    """The duration the computation uses: ``T``, or 15 s with :data:`DURATION_15` made."""
+    return HOMEWORK_T if mistake is DURATION_15 else T
+
+
+def one_element(values) -> list:
+    """Each array of ``values`` as :data:`ONE_ELEMENT` stores it: one row of one element per
+    entry, shape (N, 1)."""
+    return [np.reshape(np.asarray(v, dtype=float), (-1, 1)) for v in values]
+
+
 def listed(coeffs, mistake=None) -> np.ndarray:
     """Coefficients as a student lists them: in increasing powers, or reversed by
     :data:`DECREASING_POWERS`."""

@@ -271,9 +271,19 @@ EXERCISE = Exercise(
             reference=cubic_coeffs,
             exact=rational.cubic_coeffs,
             public=(
-                Case("chapter example", (0.0, 1.0, 4.0, 0.0, 2.0)),
-                Case("homework x(t)", (0.0, 0.0, 5.0, 0.0, 15.0)),
-                Case("homework y(t)", (0.0, -0.5, 5.0, -0.5, 15.0)),
+                Case(
+                    "chapter example", (0.0, 1.0, 4.0, 0.0, 2.0), why="the chapter's worked example"
+                ),
+                Case(
+                    "homework x(t)",
+                    (0.0, 0.0, 5.0, 0.0, 15.0),
+                    why="at rest at both ends, T = 15 s",
+                ),
+                Case(
+                    "homework y(t)",
+                    (0.0, -0.5, 5.0, -0.5, 15.0),
+                    why="the same nonzero velocity at both ends",
+                ),
             ),
             hidden=_hidden_cubic,
             properties=(Property("boundary conditions met", boundary_property(2)),),
@@ -291,9 +301,21 @@ EXERCISE = Exercise(
             reference=quintic_coeffs,
             exact=rational.quintic_coeffs,
             public=(
-                Case("rest to rest, 0 -> 1 in 1 s", (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0)),
-                Case("moving start, 0 -> 2 in 2 s", (0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0)),
-                Case("accelerations at both ends", (1.0, 0.0, 0.5, -1.0, 0.0, -0.5, 3.0)),
+                Case(
+                    "rest to rest, 0 -> 1 in 1 s",
+                    (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0),
+                    why="the famous [0, 0, 0, 10, -15, 6]",
+                ),
+                Case(
+                    "moving start, 0 -> 2 in 2 s",
+                    (0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0),
+                    why="a start velocity, and T = 2 s: T^4 and T^5 differ from T",
+                ),
+                Case(
+                    "accelerations at both ends",
+                    (1.0, 0.0, 0.5, -1.0, 0.0, -0.5, 3.0),
+                    why="nonzero accelerations, which a cubic could not meet",
+                ),
             ),
             hidden=_hidden_quintic,
             properties=(Property("boundary conditions met", boundary_property(3)),),

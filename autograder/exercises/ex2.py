@@ -20,7 +20,17 @@ from ..check.compare import Tol, as_array, fmt
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
-from ._common import DECREASING_POWERS, cubic, draw, listed, poly_eval
+from ._common import (
+    DECREASING_POWERS,
+    DURATION_15,
+    ONE_ELEMENT,
+    cubic,
+    draw,
+    duration,
+    listed,
+    one_element,
+    poly_eval,
+)
 
 flat_to_state_input = reference("flat_to_state_input")
 plan_unicycle = reference("plan_unicycle")
@@ -45,8 +55,7 @@ DEGREES_IN_TRIG = Mistake(
     "headings in degrees",
     "Your headings reached cos and sin in degrees, but numpy's trigonometric functions "
     "take radians.",
-    "Print the angle you pass to np.cos at one end and compare it with the pose you were "
-    "given.",
+    "Print the angle you pass to np.cos at one end and compare it with the pose you were given.",
 )
 DEGREES_ANSWER = Mistake(
     "degrees-answer",
@@ -66,8 +75,7 @@ OMEGA_SIGN = Mistake(
     "omega-sign",
     "omega with the opposite sign",
     "Your turn rate has the opposite sign: here omega is positive counter-clockwise.",
-    "Check the order of the two products in the cross product of velocity and "
-    "acceleration.",
+    "Check the order of the two products in the cross product of velocity and acceleration.",
 )
 OMEGA_OVER_V = Mistake(
     "omega-over-V",
@@ -76,7 +84,31 @@ OMEGA_OVER_V = Mistake(
     "power of V.",
     "Differentiate theta = atan2(yd, xd) with the chain rule and look at the denominator.",
 )
-FLAT_MISTAKES = (ATAN, OMEGA_SIGN, OMEGA_OVER_V)
+SPEED_ONE_COMPONENT = Mistake(
+    "speed-one-component",
+    "speed from one velocity component",
+    "Your speed comes from one velocity component, V = yd / sin(theta) or V = xd / cos(theta), "
+    "which is 0 / 0 or 0 when the robot moves along an axis.",
+    "V is the length of the velocity vector (xd, yd): use both components.",
+)
+OMEGA_OVER_XD = Mistake(
+    "omega-over-xd",
+    "omega divided by xd",
+    "Your turn rate divides by xd (from differentiating arctan(yd / xd)), which is 0 / 0 when "
+    "the robot moves along the y axis.",
+    "Multiply out xd^2 (1 + (yd / xd)^2) before you divide: it is xd^2 + yd^2.",
+)
+FD_STEP = Mistake(
+    "fd-step",
+    "finite differences with step T / N",
+    "Your rates come from finite differences with step T / N, but N times from 0 to T are "
+    "T / (N - 1) apart (and the times you are given need not be evenly spaced at all).",
+    "Differentiate the cubics exactly, with poly_eval(a, t, 1) and poly_eval(a, t, 2).",
+)
+FLAT_MISTAKES = (ATAN, OMEGA_SIGN, OMEGA_OVER_V, SPEED_ONE_COMPONENT, OMEGA_OVER_XD)
+#: Those a pipeline can show: along a sampled path xd is exactly 0 too rarely for
+#: OMEGA_OVER_XD's 0 / 0 to appear.
+PIPELINE_FLAT_MISTAKES = (ATAN, OMEGA_SIGN, OMEGA_OVER_V, SPEED_ONE_COMPONENT)
 
 
 def headings(theta: float, mistake=None, *, typed: bool = False) -> list[float]:
@@ -92,17 +124,27 @@ def headings(theta: float, mistake=None, *, typed: bool = False) -> list[float]:
     return [theta]
 
 
-def flat_with(mistake, theta, V, omega, xd, yd):
-    """``(theta, V, omega)`` of the flat map with ``mistake`` made, from the right values and
-    the velocity ``(xd, yd)``."""
-    if mistake is ATAN:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            theta = np.arctan(np.asarray(yd, dtype=float) / np.asarray(xd, dtype=float))
-    elif mistake is OMEGA_SIGN:
-        omega = -omega
-    elif mistake is OMEGA_OVER_V:
-        omega = omega * V
-    return theta, V, omega
+def flat_with(mistake, theta, V, omega, xd, yd, xdd, ydd) -> list[tuple]:
+    """The versions of ``(theta, V, omega)`` the flat map gives with ``mistake`` made, from the
+    right values and the flat derivatives (the right values alone for any other mistake)."""
+    xd, yd, xdd, ydd = (np.asarray(v, dtype=float) for v in (xd, yd, xdd, ydd))
+    with np.errstate(divide="ignore", invalid="ignore"):  # the mistakes divide by zero
+        if mistake is ATAN:
+            wrong = np.arctan(yd / xd)
+            # A turn rate worked out from the heading, (ydd cos - xdd sin) / V, flips with it.
+            return [
+                (wrong, V, omega),
+                (wrong, V, (ydd * np.cos(wrong) - xdd * np.sin(wrong)) / V),
+            ]
+        if mistake is SPEED_ONE_COMPONENT:
+            return [(theta, yd / np.sin(theta), omega), (theta, xd / np.cos(theta), omega)]
+        if mistake is OMEGA_OVER_XD:
+            return [(theta, V, (xd * ydd - yd * xdd) / (xd**2 * (1 + (yd / xd) ** 2)))]
+        if mistake is OMEGA_SIGN:
+            return [(theta, V, -omega)]
+        if mistake is OMEGA_OVER_V:
+            return [(theta, V, omega * V)]
+    return [(theta, V, omega)]
 
 
 def flat_map(xd, yd, xdd, ydd):
@@ -116,10 +158,11 @@ def _derivatives(a, t):
     return P.polyval(t, P.polyder(a)), P.polyval(t, P.polyder(a, 2))
 
 
-def _coefficients(n: dict, theta0: float, thetaf: float):
-    """x(t) and y(t) of the homework for boundary headings ``theta0``, ``thetaf``, in numpy."""
+def _coefficients(n: dict, theta0: float, thetaf: float, T: float | None = None):
+    """x(t) and y(t) of the homework for boundary headings ``theta0``, ``thetaf`` (and a
+    duration other than the numbers' own), in numpy."""
     (x0, y0, _, V0), (xf, yf, _, Vf) = n["start"], n["goal"]
-    T = n["T"]
+    T = n["T"] if T is None else T
     ax = cubic(x0, V0 * math.cos(theta0), xf, Vf * math.cos(thetaf), T)
     ay = cubic(y0, V0 * math.sin(theta0), yf, Vf * math.sin(thetaf), T)
     return ax, ay
@@ -135,23 +178,28 @@ def _homework(n: dict, mistake=None) -> list[dict]:
     """The answers of 2.2 for numbers ``n``, or the versions ``mistake`` leads to (numpy)."""
     out = []
     th0, thf = n["start"][2], n["goal"][2]
+    T = duration(n["T"], mistake)
+    # With T hard-coded, the midpoint may be the given one or hard-coded too.
+    mids = [n["t_mid"], T / 2] if mistake is DURATION_15 else [n["t_mid"]]
     for h0, hf in zip(headings(th0, mistake, typed=True), headings(thf, mistake, typed=True)):
-        ax, ay = _coefficients(n, h0, hf)
-        xd, yd, xdd, ydd = _flat_derivatives(ax, ay, n["t_mid"])
-        with np.errstate(divide="ignore", invalid="ignore"):  # a mistake may stop the robot
-            theta, V, omega = flat_with(mistake, *flat_map(xd, yd, xdd, ydd), xd, yd)
-        theta, V, omega = float(theta), float(V), float(omega)
-        if mistake is DEGREES_ANSWER:
-            theta = math.degrees(theta)
-        out.append(
-            {
-                "ax_hw": listed(ax, mistake),
-                "ay_hw": listed(ay, mistake),
-                "V_mid": V,
-                "theta_mid": theta,
-                "omega_mid": omega,
-            }
-        )
+        ax, ay = _coefficients(n, h0, hf, T)
+        for t_mid in mids:
+            xd, yd, xdd, ydd = _flat_derivatives(ax, ay, t_mid)
+            with np.errstate(divide="ignore", invalid="ignore"):  # a mistake may stop the robot
+                versions = flat_with(mistake, *flat_map(xd, yd, xdd, ydd), xd, yd, xdd, ydd)
+            for theta, V, omega in versions:
+                theta, V, omega = float(theta), float(V), float(omega)
+                if mistake is DEGREES_ANSWER:
+                    theta = math.degrees(theta)
+                out.append(
+                    {
+                        "ax_hw": listed(ax, mistake),
+                        "ay_hw": listed(ay, mistake),
+                        "V_mid": V,
+                        "theta_mid": theta,
+                        "omega_mid": omega,
+                    }
+                )
     return out
 
 
@@ -163,15 +211,38 @@ def min_speed(n: dict) -> float:
 
 
 def _flat_wrong(mistake, xd, yd, xdd, ydd):
-    return [flat_with(mistake, *flat_to_state_input(xd, yd, xdd, ydd), xd, yd)]
+    return flat_with(mistake, *flat_to_state_input(xd, yd, xdd, ydd), xd, yd, xdd, ydd)
 
 
 def _pipeline_wrong(mistake, start, goal, T, t):
+    t = np.asarray(t, dtype=float)
+    if mistake is ONE_ELEMENT:
+        return [one_element(_reference_pipeline(start, goal, T, t))]
+    if mistake is FD_STEP:
+        return _finite_difference_pipeline(start, goal, T, t, T / t.size)
     out = []
+    T_used = duration(T, mistake)
     for h0, hf in zip(headings(start[2], mistake), headings(goal[2], mistake)):
-        traj = plan_unicycle([*start[:2], h0, start[3]], [*goal[:2], hf, goal[3]], T)
-        s, v = traj.evaluate(t), traj.flat(t, 1)
-        out.append((s.x, s.y, *flat_with(mistake, s.theta, s.V, s.omega, v[:, 0], v[:, 1])))
+        traj = plan_unicycle([*start[:2], h0, start[3]], [*goal[:2], hf, goal[3]], T_used)
+        ax, ay = traj.ax, traj.ay  # evaluated as polynomials: t may lie beyond T_used
+        xd, yd, xdd, ydd = _flat_derivatives(ax, ay, t)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            versions = flat_with(mistake, *flat_map(xd, yd, xdd, ydd), xd, yd, xdd, ydd)
+        out += [(poly_eval(ax, t), poly_eval(ay, t), *v) for v in versions]
+    return out
+
+
+def _finite_difference_pipeline(start, goal, T, t, h):
+    """The pipeline with the derivatives taken by ``np.gradient`` with step ``h`` from the right
+    positions (first- and second-order ends)."""
+    traj = plan_unicycle(start, goal, T)
+    x, y = poly_eval(traj.ax, t), poly_eval(traj.ay, t)
+    out = []
+    for order in (1, 2):
+        xd, yd = (np.gradient(v, h, edge_order=order) for v in (x, y))
+        xdd, ydd = (np.gradient(v, h, edge_order=order) for v in (xd, yd))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out.append((x, y, *flat_map(xd, yd, xdd, ydd)))
     return out
 
 
@@ -244,8 +315,13 @@ def homework(numbers=None):
 def _homework_reference(n: dict) -> dict:
     traj = homework(n)
     s = traj.evaluate(n["t_mid"])
-    return {"ax_hw": traj.ax, "ay_hw": traj.ay, "V_mid": s.V, "theta_mid": s.theta,
-            "omega_mid": s.omega}
+    return {
+        "ax_hw": traj.ax,
+        "ay_hw": traj.ay,
+        "V_mid": s.V,
+        "theta_mid": s.theta,
+        "omega_mid": s.omega,
+    }
 
 
 # --- Cases, properties and pictures (grader only) ------------------------------------------------
@@ -267,6 +343,7 @@ def cubic_coeffs(x0, xdot0, xf, xdotf, T):
 
 ANGLE = Tol(rtol=0.0, atol=1e-9, angle=True)
 TIGHT = Tol(rtol=1e-9, atol=1e-12)
+
 
 def _slip_property(case, got):
     """V (cos theta, sin theta) must be the velocity (xd, yd): no sideways motion, V >= 0."""
@@ -293,6 +370,14 @@ def _slip_property(case, got):
 
 
 _QUADRANTS = [(1, 1), (-1, 1), (-1, -1), (1, -1)]
+#: The four directions along the axes, with their exact headings' names.
+_AXES = [
+    ((1.0, 0.0), "+x, heading 0"),
+    ((0.0, 1.0), "+y, heading pi/2"),
+    ((-1.0, 0.0), "-x, heading pi"),
+    ((0.0, -1.0), "-y, heading -pi/2"),
+]
+_ON_AXIS = "one velocity component is exactly 0"
 
 
 def _velocity(rng, quadrant):
@@ -305,10 +390,25 @@ def _hidden_flat(rng):
     for i in range(8):  # every quadrant, twice
         xd, yd = _velocity(rng, i)
         cases.append(Case(f"hidden {i + 1}", (xd, yd, draw(rng, -1, 1), draw(rng, -1, 1))))
+    for (ux, uy), where in _AXES:  # exactly along each axis, at a random speed
+        v = draw(rng, 0.1, 2)
+        args = (ux * v + 0.0, uy * v + 0.0, draw(rng, -1, 1), draw(rng, -1, 1))
+        why = f"motion along {where}: {_ON_AXIS}"
+        cases.append(Case(f"hidden {len(cases) + 1}", args, why=why))
     v = [_velocity(rng, q) for q in rng.permutation(4)]
     acc = [[draw(rng, -1, 1) for _ in v] for _ in range(2)]
     arrays = ([a for a, _ in v], [b for _, b in v], acc[0], acc[1])
-    cases.append(Case("hidden arrays", arrays, array_args=(0, 1, 2, 3)))
+    cases.append(Case("hidden arrays", arrays, array_args=(0, 1, 2, 3), why="array inputs"))
+    axes = [_AXES[k][0] for k in rng.permutation(4)]
+    speeds = [draw(rng, 0.1, 2) for _ in axes]
+    arrays = (
+        [u[0] * s + 0.0 for u, s in zip(axes, speeds)],
+        [u[1] * s + 0.0 for u, s in zip(axes, speeds)],
+        [draw(rng, -1, 1) for _ in axes],
+        [draw(rng, -1, 1) for _ in axes],
+    )
+    why = f"arrays along the four axes: {_ON_AXIS} at each"
+    cases.append(Case("hidden arrays on the axes", arrays, array_args=(0, 1, 2, 3), why=why))
     return cases
 
 
@@ -317,16 +417,36 @@ def _reference_pipeline(start, goal, T, t):
     return s.x, s.y, s.theta, s.V, s.omega
 
 
-def _pipeline_case(label, start, goal, T, n=9, n_fd=0):
-    """Times: ``n`` evenly spaced in [0, T], then pairs t -/+ h around ``n_fd`` interior times (for
-    finite-difference property checks on the student's own x(t), y(t))."""
+def _pipeline_case(label, start, goal, T, n=9, n_fd=0, why=""):
+    """Times: ``n`` evenly spaced in [0, T], then pairs t -/+ h around ``n_fd`` interior times
+    (for finite-difference property checks on the student's own x(t), y(t)). Without the pairs
+    the times are exactly ``np.linspace(0, T, n)`` (and reports print them so); with them, all
+    are rounded to 12 digits, to print short."""
     main = np.linspace(0.0, T, n)
     centers = sorted({round(k * (n - 1) / (n_fd + 1)) for k in range(1, n_fd + 1)})
     h = 1e-4 * T
     extra = [v for c in centers for v in (main[c] - h, main[c] + h)]
-    t = [round(float(v), 12) for v in np.concatenate([main, extra])]
+    t = [float(v) for v in main] if not n_fd else [round(float(v), 12) for v in [*main, *extra]]
     meta = {"n_main": n, "centers": centers, "h": h}
-    return Case(label, (list(start), list(goal), T, t), array_args=(3,), meta=meta)
+    return Case(label, (list(start), list(goal), T, t), array_args=(3,), meta=meta, why=why)
+
+
+#: Exact headings and the unit vectors they point along.
+_HEADINGS = [
+    (0.0, (1.0, 0.0)),
+    (math.pi / 2, (0.0, 1.0)),
+    (math.pi, (-1.0, 0.0)),
+    (-math.pi / 2, (0.0, -1.0)),
+]
+
+
+def _moves_enough(start, goal, T) -> bool:
+    """Far enough apart, and never slower than 0.1 m/s: away from the flatness singularity
+    (V = 0), where tolerances mean little."""
+    if math.dist(start[:2], goal[:2]) < 2:
+        return False
+    v = plan_unicycle(start, goal, T).flat(np.linspace(0, T, 2001), 1)
+    return bool(np.hypot(v[:, 0], v[:, 1]).min() >= 0.1)
 
 
 def _hidden_pipeline(rng):
@@ -335,13 +455,24 @@ def _hidden_pipeline(rng):
         start = (draw(rng, -5, 5), draw(rng, -5, 5), draw(rng, -3.1, 3.1, 3), draw(rng, 0.3, 1))
         goal = (draw(rng, -5, 5), draw(rng, -5, 5), draw(rng, -3.1, 3.1, 3), draw(rng, 0.3, 1))
         T = draw(rng, 5, 20, 1)
-        if math.dist(start[:2], goal[:2]) < 2:
-            continue
-        # Stay well away from the flatness singularity (V = 0), where tolerances mean little.
-        v = plan_unicycle(start, goal, T).flat(np.linspace(0, T, 2001), 1)
-        if np.hypot(v[:, 0], v[:, 1]).min() < 0.1:
-            continue
-        cases.append(_pipeline_case(f"hidden {len(cases) + 1}", start, goal, T, n=9, n_fd=3))
+        if _moves_enough(start, goal, T):
+            cases.append(_pipeline_case(f"hidden {len(cases) + 1}", start, goal, T, n=9, n_fd=3))
+    # Straight along an axis: one velocity component is 0 throughout, and so is omega.
+    heading, (ux, uy) = _HEADINGS[int(rng.integers(4))]
+    v0, vf, T = draw(rng, 0.5, 1), draw(rng, 0.5, 1), draw(rng, 5, 12, 1)
+    d = round((v0 + vf) / 2 * T, 2)
+    start = (draw(rng, -3, 3), draw(rng, -3, 3), heading, v0)
+    goal = (round(start[0] + ux * d, 2) + 0.0, round(start[1] + uy * d, 2) + 0.0, heading, vf)
+    why = "straight along an axis: one velocity component and omega are 0 throughout"
+    cases.append(_pipeline_case("hidden 5", start, goal, T, n=9, n_fd=3, why=why))
+    while len(cases) < 6:  # headings of exactly 0, +-pi/2 or pi at both ends
+        h0, hf = (_HEADINGS[int(k)][0] for k in rng.integers(4, size=2))
+        start = (draw(rng, -5, 5), draw(rng, -5, 5), h0, draw(rng, 0.3, 1))
+        goal = (draw(rng, -5, 5), draw(rng, -5, 5), hf, draw(rng, 0.3, 1))
+        T = draw(rng, 5, 20, 1)
+        if _moves_enough(start, goal, T):
+            why = "headings of exactly 0, pi/2, pi or -pi/2 at the ends"
+            cases.append(_pipeline_case("hidden 6", start, goal, T, n=9, n_fd=3, why=why))
     return cases
 
 
@@ -416,7 +547,6 @@ def _speed_property(case, got):
     return True, "V is the speed of the path"
 
 
-
 def _vector(value):
     arr, _ = as_array(value)
     if arr is None or not np.all(np.isfinite(arr)):
@@ -430,36 +560,63 @@ def _pose_arrows(poses, label="required poses"):
     return Arrows(np.array(xs), np.array(ys), np.array(us), np.array(vs), label, "given")
 
 
+def _sized(value, n: int):
+    """``value`` as a flat float array of ``n`` entries (NaN allowed), or None: a result of
+    shape (n, 1) is drawn too."""
+    arr, _ = as_array(value)
+    if arr is None or arr.size != n:
+        return None
+    return arr.astype(float).ravel()
+
+
+def _shape_note(got, n: int) -> str:
+    shapes = sorted({np.shape(np.asarray(g)) for g in got if _sized(g, n) is not None} - {(n,)})
+    return f"your arrays have shape {shapes[0]}, not ({n},): drawn flattened" if shapes else ""
+
+
 def _flat_picture(case, got, expected):
-    """Heading arrows: the student's heading at each input against the velocity (xd, yd)."""
+    """The student's heading at each input against the velocity (xd, yd), then the speed and
+    the turn rate per input against the reference's (crosses where they are not numbers)."""
     if not isinstance(got, list) or len(got) != 3:
         return None
-    theta = _vector(got[0])
-    xd, yd = (
-        np.atleast_1d(np.asarray(case.args[0], float)),
-        np.atleast_1d(np.asarray(case.args[1], float)),
-    )
-    if theta is None or theta.size != xd.size:
+    xd = np.atleast_1d(np.asarray(case.args[0], float))
+    yd = np.atleast_1d(np.asarray(case.args[1], float))
+    parts = [_sized(g, xd.size) for g in got]
+    if all(p is None for p in parts):
         return None
-    theta = np.atleast_1d(theta).ravel()
-    x = 1.5 * np.arange(xd.size, dtype=float)
-    y = np.zeros_like(x)
-    panel = Panel(
-        "the case's inputs, in order",
-        "",
-        arrows=[
-            Arrows(x, y, xd, yd, "velocity (xd, yd): the heading points along it", "given"),
-            Arrows(x, y, np.cos(theta), np.sin(theta), "your heading theta"),
-        ],
-        points=[Points(x, y, "input points")],
-        equal=True,
-        xticks=(list(x), [str(i + 1) for i in range(x.size)]),
+    x = 2.5 * np.arange(xd.size, dtype=float)
+    ticks = (list(x), [str(i + 1) for i in range(x.size)])
+    arrows = [Arrows(x, 0 * x, xd, yd, "velocity (xd, yd): the heading points along it", "given")]
+    theta = parts[0]
+    if theta is not None and np.isfinite(theta).any():
+        ok = np.isfinite(theta)
+        arrows.append(
+            Arrows(x[ok], 0 * x[ok], np.cos(theta[ok]), np.sin(theta[ok]), "your heading theta")
+        )
+    panels = [
+        Panel(
+            "",
+            "",
+            arrows=arrows,
+            points=[Points(x, 0 * x, "input points")],
+            equal=True,
+            xticks=ticks,
+            arrow_length=1.0,
+            title="headings",
+        )
+    ]
+    for i, name in ((1, "speed V [m/s]"), (2, "turn rate omega [rad/s]")):
+        series = [Series(x, np.atleast_1d(expected[i]), "reference", "reference", line=False)]
+        if parts[i] is not None:
+            series.insert(0, Series(x, parts[i], "yours", line=False))
+        xlabel = "the case's inputs, in order" if i == 2 else ""
+        panels.append(Panel(xlabel, name, series, xticks=ticks, aspect=0.3))
+    return Picture(
+        f"2.1 flat_to_state_input, {case.label}: your headings, speeds and turn rates",
+        panels,
+        _shape_note(got, xd.size),
+        columns=1,
     )
-    omega = _vector(got[2])
-    note = ""
-    if omega is not None and np.size(omega) == xd.size:
-        note = f"omega: yours {fmt(omega, 4)}, reference {fmt(expected[2], 4)}"
-    return Picture(f"2.1 flat_to_state_input, {case.label}: your headings", [panel], note)
 
 
 def _path_panel(title):
@@ -467,26 +624,22 @@ def _path_panel(title):
 
 
 def _pipeline_picture(case, got, expected):
-    """The student's path with heading arrows against the reference, and the poses."""
+    """The student's path with heading arrows against the reference and the poses, then the
+    speed and the turn rate over time against the reference's."""
     if not isinstance(got, list) or len(got) != 5:
         return None
-    x, y, theta = (_vector(g) for g in got[:3])
-    n = case.meta.get("n_main", len(case.args[3]))
-    if any(v is None or v.shape != (len(case.args[3]),) for v in (x, y, theta)):
-        return None
+    n_t = len(case.args[3])
+    x, y, theta, V, omega = (_sized(g, n_t) for g in got)
+    n = case.meta.get("n_main", n_t)
     start, goal, T = case.args[0], case.args[1], case.args[2]
-    dense = plan_unicycle(start, goal, T).evaluate(np.linspace(0.0, T, 201))
+    t = np.asarray(case.args[3], dtype=float)[:n]
+    dense_t = np.linspace(0.0, T, 201)
+    dense = plan_unicycle(start, goal, T).evaluate(dense_t)
     ex, ey, eth = (np.asarray(e, dtype=float)[:n] for e in expected[:3])
-    panel = _path_panel("path and headings")
-    panel.series = [
-        Series(x[:n], y[:n], "your path", markers=True),
-        Series(dense.x, dense.y, "reference path", "reference"),
-    ]
     step = max(1, n // 8)
+    panel = _path_panel("path and headings")
+    panel.series = [Series(dense.x, dense.y, "reference", "reference")]
     panel.arrows = [
-        Arrows(
-            x[:n:step], y[:n:step], np.cos(theta[:n:step]), np.sin(theta[:n:step]), "your heading"
-        ),
         Arrows(
             ex[::step],
             ey[::step],
@@ -497,8 +650,27 @@ def _pipeline_picture(case, got, expected):
         ),
         _pose_arrows([start, goal]),
     ]
+    if x is not None and y is not None:
+        panel.series.insert(0, Series(x[:n], y[:n], "yours", markers=True))
+        if theta is not None:
+            ok = np.isfinite(x[:n:step]) & np.isfinite(y[:n:step]) & np.isfinite(theta[:n:step])
+            xs, ys, ths = x[:n:step][ok], y[:n:step][ok], theta[:n:step][ok]
+            panel.arrows.insert(0, Arrows(xs, ys, np.cos(ths), np.sin(ths), "your heading"))
+    panels = [panel]
+    for name, mine, ref in (
+        ("speed V [m/s]", V, dense.V),
+        ("turn rate omega [rad/s]", omega, dense.omega),
+    ):
+        series = [Series(dense_t, ref, "reference", "reference")]
+        if mine is not None:
+            series.insert(0, Series(t, mine[:n], "yours", markers=True))
+        panels.append(Panel("t [s]", name, series, title=name.split(" [")[0]))
+    if x is None and V is None and omega is None:
+        return None
     return Picture(
-        f"2.3 unicycle_trajectory, {case.label}: your path against the reference", [panel]
+        f"2.3 unicycle_trajectory, {case.label}: your trajectory against the reference",
+        panels,
+        _shape_note(got, n_t),
     )
 
 
@@ -544,9 +716,26 @@ EXERCISE = Exercise(
             outputs=(Output("theta", ANGLE), Output("V", TIGHT), Output("omega", TIGHT)),
             reference=flat_to_state_input,
             public=(
-                Case("homework, t = 7.5", (0.5, 0.75, 0.0, 0.0)),
-                Case("homework, t = 0", (0.0, -0.5, 2 / 15, 1 / 3)),
-                Case("moving left and down", (-1.0, -0.5, 0.2, -0.3)),
+                Case(
+                    "homework, t = 7.5",
+                    (0.5, 0.75, 0.0, 0.0),
+                    why="the chapter's worked numbers at the midpoint",
+                ),
+                Case(
+                    "homework, t = 0",
+                    (0.0, -0.5, 2 / 15, 1 / 3),
+                    why="moving straight down (-y): xd = 0, heading exactly -pi/2",
+                ),
+                Case(
+                    "moving left and down",
+                    (-1.0, -0.5, 0.2, -0.3),
+                    why="xd < 0: arctan(yd / xd) is off by pi here",
+                ),
+                Case(
+                    "along +x, speeding up",
+                    (1.0, 0.0, 0.5, 0.0),
+                    why="heading exactly 0 with yd = 0, and omega = 0",
+                ),
                 Case(
                     "arrays, one point per quadrant",
                     (
@@ -556,6 +745,18 @@ EXERCISE = Exercise(
                         [0.0, 0.2, -0.2, 0.1],
                     ),
                     array_args=(0, 1, 2, 3),
+                    why="array inputs, one velocity in each quadrant",
+                ),
+                Case(
+                    "arrays along the four axes",
+                    (
+                        [1.0, 0.0, -1.0, 0.0],
+                        [0.0, 1.0, 0.0, -1.0],
+                        [0.0, -0.3, 0.2, 0.5],
+                        [0.4, 0.0, 0.1, -0.2],
+                    ),
+                    array_args=(0, 1, 2, 3),
+                    why=f"headings exactly 0, pi/2, pi and -pi/2: {_ON_AXIS} at each",
                 ),
             ),
             hidden=_hidden_flat,
@@ -604,6 +805,7 @@ EXERCISE = Exercise(
                 ATAN,
                 OMEGA_SIGN,
                 OMEGA_OVER_V,
+                DURATION_15,
             ),
             reference=_homework_reference,
             picture=_homework_picture,
@@ -623,11 +825,46 @@ EXERCISE = Exercise(
             ),
             reference=_reference_pipeline,
             public=(
-                _pipeline_case("homework", HW_START, HW_GOAL, HW_T, n=25),
                 _pipeline_case(
-                    "quarter turn", (1.0, 2.0, 0.0, 1.0), (4.0, -1.0, -math.pi / 2, 0.5), 8.0, n=25
+                    "homework",
+                    HW_START,
+                    HW_GOAL,
+                    HW_T,
+                    n=25,
+                    why="the lesson's homework: heading exactly -pi/2 (down) at both ends",
                 ),
-                _pipeline_case("U-turn", (0.0, 0.0, 0.0, 1.0), (0.0, 3.0, math.pi, 1.0), 8.0, n=25),
+                _pipeline_case(
+                    "quarter turn",
+                    (1.0, 2.0, 0.0, 1.0),
+                    (4.0, -1.0, -math.pi / 2, 0.5),
+                    8.0,
+                    n=25,
+                    why="from heading 0 to -pi/2, in T = 8 s (not 15)",
+                ),
+                _pipeline_case(
+                    "U-turn",
+                    (0.0, 0.0, 0.0, 1.0),
+                    (0.0, 3.0, math.pi, 1.0),
+                    8.0,
+                    n=25,
+                    why="from heading 0 to pi: it ends moving along -x",
+                ),
+                _pipeline_case(
+                    "straight along +x",
+                    (0.0, 0.0, 0.0, 1.0),
+                    (4.0, 0.0, 0.0, 1.0),
+                    5.0,
+                    n=13,
+                    why="y = 0, yd = 0 and omega = 0 throughout",
+                ),
+                _pipeline_case(
+                    "straight up",
+                    (0.0, 0.0, math.pi / 2, 0.5),
+                    (0.0, 3.0, math.pi / 2, 0.5),
+                    6.0,
+                    n=13,
+                    why="heading exactly pi/2 throughout: xd is 0 up to rounding",
+                ),
             ),
             hidden=_hidden_pipeline,
             properties=(
@@ -636,7 +873,14 @@ EXERCISE = Exercise(
                 Property("V is the path's speed", _speed_property),
             ),
             isolate={"flat_to_state_input": REF_FLAT_SRC, "cubic_coeffs": REF_CUBIC_SRC},
-            mistakes=(COS_SIN_SWAPPED, DEGREES_IN_TRIG, *FLAT_MISTAKES),
+            mistakes=(
+                COS_SIN_SWAPPED,
+                DEGREES_IN_TRIG,
+                *PIPELINE_FLAT_MISTAKES,
+                DURATION_15,
+                FD_STEP,
+                ONE_ELEMENT,
+            ),
             wrong=_pipeline_wrong,
             picture=_pipeline_picture,
         ),

@@ -24,7 +24,7 @@ from ..check.compare import Tol, as_array, fmt
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 from ..reporting.feedback_plot import Panel, Picture, Series
-from ._common import cubic, draw, poly_eval, polynomial_picture
+from ._common import DURATION_15, HOMEWORK_T, cubic, draw, poly_eval, polynomial_picture
 
 check_limits = reference("check_limits")
 min_duration_for_speed = reference("min_duration_for_speed")
@@ -102,16 +102,17 @@ def trajectory(n: dict):
     return cubic(0.0, 0.0, xg, 0.0, n["T"]), cubic(0.0, -0.5, yg, -0.5, n["T"])
 
 
-def peaks(n: dict, samples: int = N_SAMPLES) -> dict:
-    """Peak speed, peak |turn rate|, peak |acceleration| and the lowest speed, sampled."""
-    return dict(_peaks(tuple(n["goal"]), n["T"], samples))
+def peaks(n: dict, samples: int = N_SAMPLES, span: float | None = None) -> dict:
+    """Peak speed, peak |turn rate|, peak |acceleration| and the lowest speed, sampled over
+    [0, T] (or over [0, ``span``])."""
+    return dict(_peaks(tuple(n["goal"]), n["T"], samples, n["T"] if span is None else span))
 
 
 @cache
-def _peaks(goal, T, samples):
+def _peaks(goal, T, samples, span):
     P = np.polynomial.polynomial
     ax, ay = trajectory({"goal": goal, "T": T})
-    t = np.linspace(0.0, T, samples)
+    t = np.linspace(0.0, span, samples)
     xd, yd = P.polyval(t, P.polyder(ax)), P.polyval(t, P.polyder(ay))
     xdd, ydd = P.polyval(t, P.polyder(ax, 2)), P.polyval(t, P.polyder(ay, 2))
     V2 = xd * xd + yd * yd
@@ -134,7 +135,9 @@ def _stretched(p: dict, k: float, T: float, v_power: int = 1, a_power: int = 2) 
 
 
 def _stretch(n: dict, mistake=None) -> list[dict]:
-    """The answers of 3.3 for numbers ``n``, or the version ``mistake`` leads to."""
+    """The answers of 3.3 for numbers ``n``, or the versions ``mistake`` leads to."""
+    if mistake is DURATION_15:  # sampled over [0, 15] or over [0, T], then T_new = 15 k
+        return [_stretch_over(n, span, HOMEWORK_T) for span in (HOMEWORK_T, n["T"])]
     p = peaks(n)
     kv, kw = p["V"] / n["V_max"], p["omega"] / n["omega_max"]
     k = max(1.0, kv, kw)
@@ -147,6 +150,12 @@ def _stretch(n: dict, mistake=None) -> list[dict]:
     if mistake is ACCELERATION_K:
         return [_stretched(p, k, n["T"], a_power=1)]
     return [_stretched(p, k, n["T"])]
+
+
+def _stretch_over(n: dict, span: float, T: float) -> dict:
+    """The answers of 3.3 from peaks sampled over [0, ``span``] and the duration ``T``."""
+    p = peaks(n, span=span)
+    return _stretched(p, max(1.0, p["V"] / n["V_max"], p["omega"] / n["omega_max"]), T)
 
 
 # --- The by-hand numbers ------------------------------------------------------------------------
@@ -231,6 +240,7 @@ def peak_speed(x0, xf, T):
 """
 
 EXACT = Tol(rtol=1e-9, atol=1e-12)
+
 
 def _hidden_peak(rng):
     cases = []
@@ -346,7 +356,14 @@ def _stretch_picture(n, values):
                 title=name.split(" [")[0],
             )
         )
-    return Picture("3.3 your stretch: the homework trajectory against the limits", panels)
+    note = ""
+    T_new = values.get("T_new")
+    if isinstance(T_new, int | float) and not math.isclose(T_new, k * n["T"], rel_tol=1e-3):
+        note = (
+            f"your T_new = {fmt(T_new, 5)} s, but your k_hw times your T = {fmt(n['T'], 5)} s "
+            f"is {fmt(k * n['T'], 5)} s"
+        )
+    return Picture("3.3 your stretch: the homework trajectory against the limits", panels, note)
 
 
 def _retime_picture(case, got, expected):
@@ -377,9 +394,11 @@ EXERCISE = Exercise(
             reference=straight_line_peak_speed,
             exact=rational.peak_speed,
             public=(
-                Case("unit move in 1 s", (0.0, 1.0, 1.0)),
-                Case("backwards, 6 m in 3 s", (2.0, -4.0, 3.0)),
-                Case("homework x, 5 m in 15 s", (0.0, 5.0, 15.0)),
+                Case("unit move in 1 s", (0.0, 1.0, 1.0), why="the peak is 1.5 times the average"),
+                Case(
+                    "backwards, 6 m in 3 s", (2.0, -4.0, 3.0), why="xf < x0: a speed is still >= 0"
+                ),
+                Case("homework x, 5 m in 15 s", (0.0, 5.0, 15.0), why="the homework's x(t)"),
             ),
             hidden=_hidden_peak,
             mistakes=(SPEED_SIGN,),
@@ -395,8 +414,8 @@ EXERCISE = Exercise(
             reference=lambda x0, xf, v_max: min_duration_for_speed(xf - x0, v_max),
             exact=rational.min_duration,
             public=(
-                Case("homework x at 0.5 m/s", (0.0, 5.0, 0.5)),
-                Case("backwards at 2 m/s", (1.0, -2.0, 2.0)),
+                Case("homework x at 0.5 m/s", (0.0, 5.0, 0.5), why="the homework's x and V_max"),
+                Case("backwards at 2 m/s", (1.0, -2.0, 2.0), why="xf < x0: a duration is > 0"),
             ),
             hidden=_hidden_duration,
             properties=(Property("speed limit respected", _limit_property),),
@@ -429,9 +448,11 @@ EXERCISE = Exercise(
                 ),
             ),
             answers=_stretch,
-            mistakes=(SPEED_ALONE, TURN_ALONE, VELOCITY_K2, ACCELERATION_K),
+            mistakes=(SPEED_ALONE, TURN_ALONE, VELOCITY_K2, ACCELERATION_K, DURATION_15),
             reference=_stretch_reference,
             picture=_stretch_picture,
+            # 30,001 samples: a Python loop over them takes seconds to tens of seconds here.
+            time_factor=4.0,
         ),
         FunctionQuestion(
             qid="3.4",
@@ -443,9 +464,24 @@ EXERCISE = Exercise(
             reference=retime_coeffs,
             exact=rational.retime_coeffs,
             public=(
-                Case("chapter cubic, k = 2", ([0.0, 1.0, 2.0, -0.75], 2.0), array_args=(0,)),
-                Case("homework x, k = 1.8", ([0.0, 0.0, 1 / 15, -2 / 675], 1.8), array_args=(0,)),
-                Case("quintic, k = 0.5", ([0.0, 0.0, 0.0, 10.0, -15.0, 6.0], 0.5), array_args=(0,)),
+                Case(
+                    "chapter cubic, k = 2",
+                    ([0.0, 1.0, 2.0, -0.75], 2.0),
+                    array_args=(0,),
+                    why="the chapter's cubic, twice as slow",
+                ),
+                Case(
+                    "homework x, k = 1.8",
+                    ([0.0, 0.0, 1 / 15, -2 / 675], 1.8),
+                    array_args=(0,),
+                    why="the homework's x(t) and about its stretch",
+                ),
+                Case(
+                    "quintic, k = 0.5",
+                    ([0.0, 0.0, 0.0, 10.0, -15.0, 6.0], 0.5),
+                    array_args=(0,),
+                    why="k < 1 speeds the clock up; six coefficients",
+                ),
             ),
             hidden=_hidden_retime,
             properties=(

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from autograder.running.grade import Limits, grade_file
 
-from .mutants import BROKEN, FILES, WRONG, write
+from .mutants import BROKEN, FAILING, FILES, WRONG, write
 
 ROOT = Path(__file__).resolve().parents[2]
 if os.environ.get("TRAJGEN_TEST_SHARED"):
@@ -30,9 +30,10 @@ else:
     FOLDER = Path(tempfile.mkdtemp(prefix="trajgen-submissions-"))
     atexit.register(shutil.rmtree, FOLDER, ignore_errors=True)
 
-MUTANTS = {m.name: m for m in WRONG} | BROKEN
+MUTANTS = {m.name: m for m in WRONG} | BROKEN | FAILING
 # Short limits where a submission provokes them; the defaults (30 s per cell) only slow tests.
 LOOP_LIMITS = Limits(cell=1.0, case=0.3, probe=1.5)
+SHORT = {"mutant:infinite-loops", "mutant:stretch-sampled-in-a-loop-short-limits"}
 
 
 def path(name: str) -> Path:
@@ -59,7 +60,7 @@ def graded(name: str):
         if stored.exists():  # written by this test session (a trusted pickle)
             return pickle.loads(stored.read_bytes())
         p = path(name)
-        limits = LOOP_LIMITS if name == "mutant:infinite-loops" else None
+        limits = LOOP_LIMITS if name in SHORT else None
         result = p, grade_file(p, limits=limits, pictures=pictures(name))
         stored.write_bytes(pickle.dumps(result))
         return result

@@ -93,15 +93,69 @@ def write(m: Mutant, folder: Path) -> Path:
     return path
 
 
-def turn_rate_binds_id() -> str:
-    """A STUDENT_ID whose exercise-3 numbers make the turn-rate limit need the larger stretch."""
+def student_id(exercise: str, wanted) -> str:
+    """The first STUDENT_ID whose numbers for ``exercise`` satisfy ``wanted(numbers)``."""
     for i in range(1000):
         sid = f"student-{i:03d}"
-        n = variants.numbers("ex3", sid)
-        p = ex3.peaks(n)
-        if p["omega"] / n["omega_max"] > p["V"] / n["V_max"]:
+        if wanted(variants.numbers(exercise, sid)):
             return sid
     raise AssertionError("no identifier found")  # pragma: no cover
+
+
+def turn_rate_binds_id() -> str:
+    """A STUDENT_ID whose exercise-3 numbers make the turn-rate limit need the larger stretch."""
+
+    def binds(n):
+        p = ex3.peaks(n)
+        return p["omega"] / n["omega_max"] > p["V"] / n["V_max"]
+
+    return student_id("ex3", binds)
+
+
+# Real code that stores values one at a time, as real submissions of the homework did.
+_ONE_AT_A_TIME = """    t = np.asarray(t, dtype=float)
+    out = [[], [], [], [], []]
+    for ti in t:
+        one = np.array([ti])  # a one-element array per time
+        xd, yd = poly_eval(ax, one, 1), poly_eval(ay, one, 1)
+        th, v, om = flat_to_state_input(xd, yd, poly_eval(ax, one, 2), poly_eval(ay, one, 2))
+        for values, value in zip(out, (poly_eval(ax, one), poly_eval(ay, one), th, v, om)):
+            values.append(value)
+    return tuple(np.array(values) for values in out)
+"""
+_INTO_ELEMENTS = """    t = np.asarray(t, dtype=float)
+    x, y = np.zeros(t.size), np.zeros(t.size)
+    for i in range(t.size):
+        x[i] = poly_eval(ax, t[i : i + 1])  # a one-element array into one element
+        y[i] = poly_eval(ay, t[i : i + 1])
+    theta, V, omega = flat_to_state_input(
+        poly_eval(ax, t, 1), poly_eval(ay, t, 1), poly_eval(ax, t, 2), poly_eval(ay, t, 2)
+    )
+    return x, y, theta, V, omega
+"""
+_PIPELINE_END = """    t = np.asarray(t, dtype=float)
+    theta, V, omega = flat_to_state_input(
+        poly_eval(ax, t, 1), poly_eval(ay, t, 1), poly_eval(ax, t, 2), poly_eval(ay, t, 2)
+    )
+    return poly_eval(ax, t), poly_eval(ay, t), theta, V, omega
+"""
+_FINITE_DIFFERENCES = """    t = np.asarray(t, dtype=float)
+    h = T / len(t)  # the step between samples
+    x, y = poly_eval(ax, t), poly_eval(ay, t)
+    xd, yd = np.gradient(x, h), np.gradient(y, h)
+    theta, V, omega = flat_to_state_input(xd, yd, np.gradient(xd, h), np.gradient(yd, h))
+    return x, y, theta, V, omega
+"""
+_SAMPLED = """t = np.linspace(0.0, T_hw, 30001)
+V, omega = speed_and_turn_rate(ax_hw, ay_hw, t)
+A = acceleration(ax_hw, ay_hw, t)
+"""
+_SAMPLED_IN_A_LOOP = """t = np.linspace(0.0, T_hw, 30001)
+V, omega, A = np.zeros(t.size), np.zeros(t.size), np.zeros(t.size)
+for i in range(t.size):  # one time at a time
+    V[i], omega[i] = speed_and_turn_rate(ax_hw, ay_hw, t[i])
+    A[i] = acceleration(ax_hw, ay_hw, t[i])
+"""
 
 
 # --- One named mistake each, beyond those in WRONG below (which name theirs too). -------------
@@ -257,6 +311,164 @@ MISCONCEPTIONS = [
     ),
 ]
 
+# --- The real mistakes of the homework (issue "grading real code fairly"). ----------------------
+
+REAL = [
+    Mutant(
+        "speed-from-sin",
+        "ex2",
+        "the speed from one velocity component, V = yd / sin(theta)",
+        (
+            (
+                "    V = np.sqrt(V2)\n    theta = np.arctan2(yd, xd)  # quadrant-correct heading\n",
+                "    theta = np.arctan2(yd, xd)\n    V = yd / np.sin(theta)\n",
+            ),
+        ),
+        ("2.1",),
+        mistakes={"2.1": "speed-one-component"},
+    ),
+    Mutant(
+        "speed-from-cos",
+        "ex2",
+        "the speed from one velocity component, V = xd / cos(theta)",
+        (
+            (
+                "    V = np.sqrt(V2)\n    theta = np.arctan2(yd, xd)  # quadrant-correct heading\n",
+                "    theta = np.arctan2(yd, xd)\n    V = xd / np.cos(theta)\n",
+            ),
+        ),
+        ("2.1",),
+        mistakes={"2.1": "speed-one-component"},
+    ),
+    Mutant(
+        "omega-over-xd",
+        "ex2",
+        "the turn rate from differentiating arctan(yd / xd), divided by xd",
+        (
+            (
+                "omega = (xd * ydd - yd * xdd) / V2  #",
+                "omega = (xd * ydd - yd * xdd) / (xd**2 * (1 + (yd / xd) ** 2))  #",
+            ),
+        ),
+        ("2.1",),
+        mistakes={"2.1": "omega-over-xd"},
+    ),
+    Mutant(
+        "atan-heading-turn-rate",
+        "ex2",
+        "heading from arctan(yd / xd), and a turn rate computed from that heading",
+        (
+            ("theta = np.arctan2(yd, xd)", "theta = np.arctan(yd / xd)"),
+            (
+                "omega = (xd * ydd - yd * xdd) / V2  #",
+                "omega = (ydd * np.cos(theta) - xdd * np.sin(theta)) / V  #",
+            ),
+        ),
+        ("2.1",),
+        mistakes={"2.1": "atan"},  # the flipped turn rate is its side effect: no second hint
+    ),
+    Mutant(
+        "duration-hard-coded",
+        "ex2",
+        "the pipeline's duration hard-coded to the homework's 15 s",
+        (("    xf, yf, thf, Vf = goal\n", "    xf, yf, thf, Vf = goal\n    T = 15.0  # tf\n"),),
+        ("2.3",),
+        mistakes={"2.3": "duration-15"},
+    ),
+    Mutant(
+        "stretch-with-T-15",
+        "ex3",
+        "the stretch sampled over [0, 15] and T_new = 15 k, for numbers with T other than 15",
+        (
+            ("t = np.linspace(0.0, T_hw, 30001)", "t = np.linspace(0.0, 15.0, 30001)"),
+            ("T_new = k_hw * T_hw\n", "T_new = k_hw * 15.0\n"),
+        ),
+        ("3.3",),
+        mistakes={"3.3": "duration-15"},
+        student_id=student_id("ex3", lambda n: n["T"] != 15),
+    ),
+    Mutant(
+        "finite-differences-T-over-N",
+        "ex2",
+        "the pipeline's rates from np.gradient with step T / N",
+        ((_PIPELINE_END, _FINITE_DIFFERENCES),),
+        ("2.3",),
+        mistakes={"2.3": "fd-step"},
+    ),
+    Mutant(
+        "one-element-arrays",
+        "ex2",
+        "the pipeline evaluated one time at a time, each value a one-element array",
+        ((_PIPELINE_END, _ONE_AT_A_TIME),),
+        ("2.3",),
+        mistakes={"2.3": "one-element-arrays"},
+    ),
+]
+
+# --- Code that fails for a reason the report must name first (see test_autograder_causes). ----
+
+FAILING = {
+    m.name: m
+    for m in (
+        Mutant(
+            "crashed-answer-cell",
+            "ex2",
+            "the cell of the 2.2 answers raises (the homework's name tf for T), after the "
+            "exercise's placeholders",
+            (
+                (
+                    'x0, y0, th0, V0 = numbers["start"]\n',
+                    "ax_hw = ay_hw = V_mid = theta_mid = omega_mid = None  # your answer\n"
+                    'x0, y0, th0, V0 = numbers["start"]\n',
+                ),
+                ('T, t_mid = numbers["T"], numbers["t_mid"]', 'T, t_mid = numbers["tf"], 7.5'),
+            ),
+            ("2.2",),
+        ),
+        Mutant(
+            "cumtrapz-import",
+            "ex2",
+            "the 2.1 cell starts with `from scipy.integrate import cumtrapz` (removed in SciPy "
+            "1.14)",
+            (
+                (
+                    "def flat_to_state_input(",
+                    "from scipy.integrate import cumtrapz\n\n\ndef flat_to_state_input(",
+                ),
+            ),
+            ("2.1", "2.2"),
+        ),
+        Mutant(
+            "np-math",
+            "ex2",
+            "the heading from np.math.atan2 (np.math was removed in NumPy 2.0)",
+            (("theta = np.arctan2(yd, xd)", "theta = np.math.atan2(yd, xd)"),),
+            ("2.1", "2.2"),
+        ),
+        Mutant(
+            "array-into-element",
+            "ex2",
+            "the pipeline stores one-element arrays into array elements (NumPy 2 refuses)",
+            ((_PIPELINE_END, _INTO_ELEMENTS),),
+            ("2.3",),
+        ),
+        Mutant(
+            "stretch-sampled-in-a-loop",
+            "ex3",
+            "3.3 sampled by a Python loop over the 30,001 times: slow, and right",
+            ((_SAMPLED, _SAMPLED_IN_A_LOOP),),
+            (),
+        ),
+        Mutant(
+            "stretch-sampled-in-a-loop-short-limits",
+            "ex3",
+            "the same, graded with a 1 s cell limit (4 s for the 3.3 cell)",
+            ((_SAMPLED, _SAMPLED_IN_A_LOOP),),
+            ("3.3",),
+        ),
+    )
+}
+
 # --- Wrong in one named way: each loses points in exactly the questions listed. -------------
 
 WRONG = [
@@ -352,6 +564,7 @@ WRONG = [
         mistakes={"3.4": "retime-multiplies"},
     ),
     *MISCONCEPTIONS,
+    *REAL,
 ]
 
 
