@@ -57,6 +57,7 @@ SLOW_MODULES = {
     "test_autograder_grade",
     "test_autograder_gradescope",
     "test_autograder_misconceptions",
+    "test_autograder_real_code",
     "test_autograder_sandbox",
     "test_autograder_scan",
     "test_autograder_variants",
