@@ -47,7 +47,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line = fig.fig, fig.line_x
     fig.set(T=3.0, xf=-1.0)
     assert fig.fig is mpl_fig and fig.line_x is line
-    assert fig.throttle.draws == 2  # one draw per change outside an event loop
+    assert fig.throttle.draws == 1  # set() changes both controls, then draws once
 
 
 @pytest.mark.parametrize("T", [0.0, 0.01, 0.05])
@@ -81,9 +81,9 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     bundle = fig._repr_mimebundle_()
     assert "application/vnd.jupyter.widget-view+json" not in bundle
     page = bundle["text/html"]
-    assert page.count('src="data:image/png;base64,') == 2  # the still and the first frame
+    assert page.count('src="data:image/png;base64,') == 1  # the frame the animation opens on
     assert 'type="range"' in page and "Play" in page
-    assert page.count("data:image/png;base64,") == 2 + fig.static_frames
+    assert page.count("data:image/png;base64,") == 1 + fig.static_frames
     assert 'alt="Two panels' in page
 
 

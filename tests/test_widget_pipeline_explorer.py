@@ -124,7 +124,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line, robot = fig.fig, fig.path_line, fig.start_robot
     fig.set(V=1.2, theta_deg=45, T=9)
     assert fig.fig is mpl_fig and fig.path_line is line and fig.start_robot is robot
-    assert fig.throttle.draws == 3
+    assert fig.throttle.draws == 1  # set() changes all three, then draws once
 
 
 def test_extreme_values_never_raise():
@@ -145,6 +145,6 @@ def test_static_form_has_an_image_and_a_scrubbable_animation(monkeypatch):
     monkeypatch.setenv("TRAJGEN_STATIC", "1")
     fig = pipeline_explorer()
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + fig.static_frames
+    assert page.count("data:image/png;base64,") == 1 + fig.static_frames
     assert 'type="range"' in page and "T = 5" in page and "T = 40" in page
     assert 'alt="Left: the planned path' in page

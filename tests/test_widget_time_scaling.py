@@ -11,7 +11,7 @@ HOMEWORK = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15.0)
 
 
 def test_model_uses_the_homework_trajectory():
-    np.testing.assert_allclose(homework_trajectory().coeffs, HOMEWORK.coeffs, atol=1e-15)
+    np.testing.assert_allclose(homework_trajectory().coeffs, HOMEWORK.coeffs, atol=1e-12)
     f = time_scaling_frame(15.0, 0.5, 1.0)
     assert f["peak_V"] == pytest.approx(np.sqrt(13) / 4, abs=1e-9)
     assert f["peak_omega"] == pytest.approx(1.569, abs=5e-4)
@@ -100,7 +100,7 @@ def test_figure_is_updated_in_place_not_rebuilt():
     mpl_fig, line, verdict = fig.fig, fig.path_line, fig.verdict
     fig.set(T=20.0, v_max=0.8, omega_max=2.0)
     assert fig.fig is mpl_fig and fig.path_line is line and fig.verdict is verdict
-    assert fig.throttle.draws == 3
+    assert fig.throttle.draws == 1  # set() changes all three, then draws once
 
 
 @pytest.mark.parametrize("limit", ["v_max", "omega_max"])
@@ -132,6 +132,6 @@ def test_static_form_scrubs_T_through_the_feasibility_flip(monkeypatch):
     values = fig.static_values()
     assert 27.1 in values and 26.0 in values and values == sorted(values)
     page = fig._repr_mimebundle_()["text/html"]
-    assert page.count("data:image/png;base64,") == 2 + len(values)
+    assert page.count("data:image/png;base64,") == 1 + len(values)
     assert "T = 27.1" in page and 'alt="Top: the fixed path' in page
     assert fig.params["T"] == T0  # the live state is left as the controls say

@@ -24,9 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from ..check.compare import Tol, fmt, is_verdict
+from ..check.compare import Tol, is_verdict, literal
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
+from .rational import nearest_float
 
 #: Share of a function question's points for each group of checks (renormalised over the groups
 #: a question has).
@@ -47,12 +48,16 @@ class Case:
         Positions passed to the student as float numpy arrays rather than lists.
     meta : dict
         Extra facts the property checks need (not sent to the kernel).
+    why : str
+        Why the case is there, in a few words ("motion along +x: ydot = 0"), shown with a
+        failing case; empty for plain random draws.
     """
 
     label: str
     args: tuple
     array_args: tuple[int, ...] = ()
     meta: dict = field(default_factory=dict, compare=False)
+    why: str = field(default="", compare=False)
 
     def call_args(self) -> list:
         """The arguments as the student's function receives them."""
@@ -61,10 +66,13 @@ class Case:
         ]
 
     def call_text(self, name: str) -> str:
-        return f"{name}({', '.join(fmt(a, 5) for a in self.args)})"
+        """The call as Python text that reproduces it exactly
+        (:func:`~autograder.check.compare.literal`)."""
+        return f"{name}({', '.join(literal(a) for a in self.call_args())})"
 
     def to_json(self) -> dict:
-        return {"label": self.label, "args": list(self.args), "array_args": list(self.array_args)}
+        out = {"label": self.label, "args": list(self.args), "array_args": list(self.array_args)}
+        return out | ({"why": self.why} if self.why else {})
 
 
 @dataclass(frozen=True)
@@ -103,15 +111,18 @@ def reference(name: str) -> Callable:
     return call
 
 
-def _values(value, n_outputs: int) -> list:
+def _values(value, n_outputs: int, convert=None) -> list:
     values = [value] if n_outputs == 1 else list(value)
-    return [_value(v) for v in values]
+    return [_value(v, convert) for v in values]
 
 
-def _value(v):
-    """A float, a float array, or a yes/no verdict (a bool, kept as such)."""
+def _value(v, convert=None):
+    """A float, a float array, or a yes/no verdict (a bool, kept as such); ``convert`` turns an
+    exact answer into doubles."""
     if is_verdict(v):
         return bool(v)
+    if convert is not None:
+        v = convert(v)
     return np.asarray(v, dtype=float) if np.ndim(v) else float(v)
 
 
@@ -141,10 +152,20 @@ class FunctionQuestion:
     #: ``picture(case, got, expected)`` -> a feedback picture
     #: (:mod:`autograder.reporting.feedback_plot`).
     picture: Callable | None = None
+    #: The reference in exact rational arithmetic (:mod:`autograder.authoring.rational`), for a
+    #: function whose answers are rational: the public data then stores the same doubles on
+    #: every machine.
+    exact: Callable | None = None
+    #: Its answer cell and each call may take this many times the usual time limits (a question
+    #: that asks for dense sampling); the question's text then says what size and speed fit.
+    time_factor: float = 1.0
     kind: str = "function"
 
-    def expected(self, case: Case) -> list:
-        """Reference result, one entry per output."""
+    def expected(self, case: Case, *, exact: bool = False) -> list:
+        """Reference result, one entry per output; ``exact``: the nearest doubles of the exact
+        answer, where the question has an exact reference."""
+        if exact and self.exact is not None:
+            return _values(self.exact(*case.args), len(self.outputs), nearest_float)
         return _values(self.reference(*case.call_args()), len(self.outputs))
 
     def wrongs(self, case: Case) -> dict[str, list]:
@@ -200,6 +221,9 @@ class ValueQuestion:
     reference: Callable[[dict], dict] | None = None
     #: ``picture(numbers, values)`` -> a feedback picture that does not reveal the answers.
     picture: Callable | None = None
+    #: Its answer cell may take this many times the usual time limit (see
+    #: :attr:`FunctionQuestion.time_factor`).
+    time_factor: float = 1.0
     kind: str = "value"
 
     @property
@@ -260,19 +284,17 @@ class Exercise:
         raise KeyError(qid)
 
 
-def rounded(value, digits: int = 12):
-    """``value`` rounded to ``digits`` significant digits (stable data files across BLAS builds);
-    a yes/no verdict stays as it is.
+def rounded(value, digits: int = 12, zero: float = 0.0):
+    """``value`` rounded to ``digits`` significant digits, with magnitudes below ``zero`` as 0; a
+    yes/no verdict stays as it is.
 
-    Entries below ``10**-digits`` times the largest of the array are written as 0: they are the
-    rounding residue of values that are 0 (a solver's 1e-17 where the answer is 0), which
-    another machine computes differently.
+    What a floating-point computation leaves in the last bits differs between CPUs and library
+    builds; rounding it away makes a data file the same everywhere (and ``-0.0`` becomes 0).
     """
     if is_verdict(value):
         return bool(value)
     arr = np.asarray(value, dtype=float)
-    residue = 10.0**-digits * (float(np.max(np.abs(arr))) if arr.size else 0.0)
     out = np.array(
-        [0.0 if abs(x) < residue else float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]
+        [0.0 if abs(x) < zero else float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]
     ).reshape(arr.shape)
     return out if arr.ndim else float(out)

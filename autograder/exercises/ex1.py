@@ -6,6 +6,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..authoring import rational
 from ..authoring.spec import (
     Case,
     Exercise,
@@ -121,9 +122,7 @@ CHAPTER_EXAMPLE = {"x0": 0.0, "xdot0": 1.0, "xf": 4.0, "xdotf": 0.0, "T": 2.0}
 
 def exact(n: dict) -> list[Fraction]:
     """The by-hand cubic in exact arithmetic (for choosing friendly numbers)."""
-    x0, v0, xf, vf, T = (Fraction(n[k]) for k in ("x0", "xdot0", "xf", "xdotf", "T"))
-    d = xf - x0
-    return [x0, v0, (3 * d - T * (2 * v0 + vf)) / T**2, (T * (v0 + vf) - 2 * d) / T**3]
+    return rational.cubic_coeffs(*(n[k] for k in ("x0", "xdot0", "xf", "xdotf", "T")))
 
 
 def _build(picked) -> dict:
@@ -250,7 +249,7 @@ EXERCISE = Exercise(
             items=(
                 Item(
                     "a_hand",
-                    "the coefficients [a0, a1, a2, a3] for your numbers (the lesson's: x(0)=1, "
+                    "the coefficients [a0, a1, a2, a3] for your numbers (the defaults: x(0)=1, "
                     "xdot(0)=-1, x(2)=5, xdot(2)=3)",
                     Tol(rtol=0.0, atol=1e-6),
                     elementwise=True,
@@ -270,10 +269,21 @@ EXERCISE = Exercise(
             signature="cubic_coeffs(x0, xdot0, xf, xdotf, T)",
             outputs=(Output("coefficients", COEFF_TOL),),
             reference=cubic_coeffs,
+            exact=rational.cubic_coeffs,
             public=(
-                Case("chapter example", (0.0, 1.0, 4.0, 0.0, 2.0)),
-                Case("homework x(t)", (0.0, 0.0, 5.0, 0.0, 15.0)),
-                Case("homework y(t)", (0.0, -0.5, 5.0, -0.5, 15.0)),
+                Case(
+                    "chapter example", (0.0, 1.0, 4.0, 0.0, 2.0), why="the chapter's worked example"
+                ),
+                Case(
+                    "homework x(t)",
+                    (0.0, 0.0, 5.0, 0.0, 15.0),
+                    why="at rest at both ends, T = 15 s",
+                ),
+                Case(
+                    "homework y(t)",
+                    (0.0, -0.5, 5.0, -0.5, 15.0),
+                    why="the same nonzero velocity at both ends",
+                ),
             ),
             hidden=_hidden_cubic,
             properties=(Property("boundary conditions met", boundary_property(2)),),
@@ -289,10 +299,23 @@ EXERCISE = Exercise(
             signature="quintic_coeffs(x0, xdot0, xddot0, xf, xdotf, xddotf, T)",
             outputs=(Output("coefficients", COEFF_TOL),),
             reference=quintic_coeffs,
+            exact=rational.quintic_coeffs,
             public=(
-                Case("rest to rest, 0 -> 1 in 1 s", (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0)),
-                Case("moving start, 0 -> 2 in 2 s", (0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0)),
-                Case("accelerations at both ends", (1.0, 0.0, 0.5, -1.0, 0.0, -0.5, 3.0)),
+                Case(
+                    "rest to rest, 0 -> 1 in 1 s",
+                    (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0),
+                    why="the famous [0, 0, 0, 10, -15, 6]",
+                ),
+                Case(
+                    "moving start, 0 -> 2 in 2 s",
+                    (0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 2.0),
+                    why="a start velocity, and T = 2 s: T^4 and T^5 differ from T",
+                ),
+                Case(
+                    "accelerations at both ends",
+                    (1.0, 0.0, 0.5, -1.0, 0.0, -0.5, 3.0),
+                    why="nonzero accelerations, which a cubic could not meet",
+                ),
             ),
             hidden=_hidden_quintic,
             properties=(Property("boundary conditions met", boundary_property(3)),),

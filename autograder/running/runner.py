@@ -136,11 +136,20 @@ class _Sink:
         }
 
 
+#: Seconds nbclient waits for a cell's last output: usually, and after interrupting a cell that
+#: ran out of time (IPython then formats the traceback that shows the line that was running).
+IOPUB_WAIT, INTERRUPTED_IOPUB_WAIT = 2, 8
+
+
 class _Client(NotebookClient):
     """nbclient that keeps streams and errors in bounded sinks instead of the notebook."""
 
     def setup_sinks(self, sinks: dict[int, _Sink]) -> None:
         self.sinks = sinks
+
+    async def _async_handle_timeout(self, timeout, cell=None):
+        self.iopub_timeout = INTERRUPTED_IOPUB_WAIT  # until the next cell starts
+        return await super()._async_handle_timeout(timeout, cell)
 
     def output(self, outs, msg, display_id, cell_index):
         sink = self.sinks.get(cell_index)
@@ -160,6 +169,15 @@ class _Client(NotebookClient):
         return None
 
 
+def _asks_exit(reply: dict) -> bool:
+    """Whether a cell called ``exit()`` or ``quit()``: IPython then ends the kernel."""
+    payload = reply.get("content", {}).get("payload") or []
+    return any(
+        isinstance(p, dict) and p.get("source") == "ask_exit" and not p.get("keepkernel")
+        for p in payload
+    )
+
+
 def _limit_of(run: CellRun) -> str:
     """The limit an error shows (memory, processes, disk), or ""."""
     if run.status in ("timeout", "unresponsive"):
@@ -177,12 +195,6 @@ def _limit_of(run: CellRun) -> str:
     ):
         return "processes"
     return ""
-
-
-def _asked_to_exit(reply: dict) -> bool:
-    """Whether a cell's execute reply carries IPython's request to stop the kernel."""
-    payload = reply.get("content", {}).get("payload", [])
-    return any(p.get("source") == "ask_exit" and not p.get("keepkernel") for p in payload)
 
 
 class _Pass:
@@ -209,7 +221,7 @@ class _Pass:
                 "evalue": "time limit reached",
                 "traceback": [],
             },
-            iopub_timeout=2,
+            iopub_timeout=IOPUB_WAIT,
             startup_timeout=60,
             shutdown_kernel="immediate",
             record_timing=False,
@@ -300,6 +312,7 @@ class _Pass:
                 )
                 sinks[i] = _Sink(keep, cap, self.marker if i in self.marked else None, flood)
                 watchdog.current = i
+                client.iopub_timeout = IOPUB_WAIT
                 t0 = time.monotonic()
                 try:
                     client.execute_cell(cell, i, store_history=i not in self.quiet)
@@ -341,9 +354,8 @@ class _Pass:
                     return runs, i, False
                 run = self._record(i, sinks[i], time.monotonic() - t0)
                 run.limit = _limit_of(run)
-                if _asked_to_exit(self.replies.get(i, {})):
-                    # exit() or quit(): the kernel stops a moment later, under whichever cell
-                    # comes next. Charge this one, so that a re-run leaves it out.
+                if _asks_exit(self.replies.get(i, {})):
+                    # The kernel stops a moment later, in whichever cell runs next: charge this one.
                     run.status, run.cause = "died", "it called exit(), which stops the kernel"
                     runs.append(run)
                     return runs, i, False
@@ -452,7 +464,7 @@ def execute(
                         CellRun(i, "not_run", note="not run: the notebook's time was up")
                         for i in range(len(runs), len(sources))
                     ]
-                    return _described(Execution(runs, attempt, events), limits)
+                    return _described(Execution(runs, attempt, events), limits, timeouts)
                 bad = runs[lost]
                 what = (
                     "the kernel died"
@@ -472,11 +484,11 @@ def execute(
         CellRun(i, "not_run", note="not run: the kernel was lost too many times")
         for i in range(len(runs), len(sources))
     ]
-    return _described(Execution(runs, max_restarts, events), limits)
+    return _described(Execution(runs, max_restarts, events), limits, timeouts)
 
 
-def _described(execution: Execution, limits: Limits) -> Execution:
-    for run in execution.runs:
+def _described(execution: Execution, limits: Limits, timeouts: list[float]) -> Execution:
+    for run, seconds in zip(execution.runs, timeouts):
         if run.limit:
-            run.limit_text = limits.describe(run.limit)
+            run.limit_text = limits.describe(run.limit, seconds)
     return execution

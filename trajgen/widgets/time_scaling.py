@@ -1,4 +1,8 @@
-"""Chapter 6's time-scaling figure: the path stays, the clock stretches, the profiles flatten."""
+"""Chapter 6's time-scaling figure: the path stays, the clock stretches, the profiles flatten.
+
+In JupyterLab the end of the speed curve, at t = T, is a handle: drag it right to stretch the
+clock (the T slider follows).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,9 @@ import html
 
 import numpy as np
 
-from .base import COLORS, InteractiveFigure, add_message, show_message, slider
-from .models.time_scaling import T0, time_scaling_frame
+from .base import COLORS, TEXT_COLORS, InteractiveFigure, add_message, show_message, slider
+from .handles import Handle
+from .models.time_scaling import GOAL, T0, time_scaling_frame
 
 #: Time axis and fixed value ranges of the profile panels, so that stretching is visible.
 T_RANGE = (8.0, 40.0)
@@ -40,11 +45,25 @@ class TimeScaling(InteractiveFigure):
         }
 
     def static_values(self):
-        # Every 2 s, plus 27.1 s, just past the shortest feasible duration (27.04 s).
-        return sorted([*np.arange(8.0, 40.1, 2.0).tolist(), 27.1])
+        # Every 2 s, plus the homework's 15 s (the default) and 27.1 s, just past the shortest
+        # feasible duration (27.04 s).
+        return sorted([*np.arange(8.0, 40.1, 2.0).tolist(), 15.0, 27.1])
 
     def model(self, **p):
         return time_scaling_frame(**p)
+
+    def make_handles(self):
+        # A stretch by k = T / T0 divides every speed by k, the arrival speed too.
+        return [
+            Handle(
+                name="T",
+                label="the end of the speed curve",
+                ax=self.ax_v,
+                place=lambda p: (p["T"], GOAL[3] * T0 / p["T"]),
+                drag=lambda x, y, p: {"T": x},
+                color=COLORS["green"],
+            )
+        ]
 
     def build(self, frame):
         ax = self.fig.subplot_mosaic([["path", "path"], ["V", "omega"]], height_ratios=[1.1, 1])
@@ -113,9 +132,9 @@ class TimeScaling(InteractiveFigure):
             return f"peak {name} = {peak:.3f} {unit} {sign} {name}_max = {limit:g} {unit}"
 
         verdict = (
-            "<b style='color:#009E73'>feasible</b>"
+            f"<b style='color:{TEXT_COLORS['green']}'>feasible</b>"
             if frame["feasible"]
-            else "<b style='color:#D55E00'>infeasible</b>"
+            else f"<b style='color:{TEXT_COLORS['vermillion']}'>infeasible</b>"
         )
         parts = [
             f"T = {frame['T']:.2f} s, stretch k = T/{T0:g} = {frame['k']:.4f}: {verdict}",
@@ -133,5 +152,8 @@ class TimeScaling(InteractiveFigure):
 
 
 def time_scaling(**params) -> TimeScaling:
-    """The chapter-6 figure; keyword arguments set initial control values."""
+    """The chapter-6 figure; keyword arguments set initial control values.
+
+    ``draggable=False`` keeps the slider form even where the figure could take the mouse.
+    """
     return TimeScaling(**params)
