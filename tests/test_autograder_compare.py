@@ -136,7 +136,7 @@ def test_a_yes_no_answer_is_compared_exactly():
 
 
 def test_stored_values_drop_rounding_residue_but_keep_small_answers():
-    assert rounded([1.0, 1.3877787807814457e-17, -0.00296296296296296]).tolist() == [
+    assert rounded([1.0, 1.3877787807814457e-17, -0.00296296296296296], zero=1e-12).tolist() == [
         1.0,
         0.0,
         -0.00296296296296,

@@ -193,6 +193,15 @@ def test_public_cases_data_matches_the_reference():
     assert round(decode(left["mistakes"]["atan"][0][0]), 6) == 0.463648
 
 
+def _numbers(value):
+    """Every number in a stored value, however its lists nest (a yes/no answer counts as 0 or 1)."""
+    if isinstance(value, list | tuple):
+        for v in value:
+            yield from _numbers(v)
+    else:
+        yield from np.ravel(np.asarray(value, dtype=float))
+
+
 def test_no_stored_value_is_floating_point_residue():
     """A value that is 0 in exact arithmetic is stored as 0, not as what one machine's rounding
     left (1.4e-17 here, 0.0 there): every nonzero stored value is far above the case's scale
@@ -201,9 +210,7 @@ def test_no_stored_value_is_floating_point_residue():
     cases = [c for d in data.values() for c in d.get("cases", [])]
     for case in cases:
         scale = gen.case_scale(case)
-        values = np.concatenate(
-            [np.ravel(v) for v in decode([*case["expected"], *case["mistakes"].values()])]
-        )
+        values = np.array(list(_numbers(decode([*case["expected"], *case["mistakes"].values()]))))
         tiny = values[(values != 0) & (np.abs(values) < gen.ZERO * scale)]
         assert not tiny.size, (case["label"], tiny)
     assert len(cases) > 15
