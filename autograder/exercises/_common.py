@@ -4,6 +4,8 @@ systems and feedback pictures of polynomials. Not an exercise (its name starts w
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..authoring.spec import reference
@@ -59,6 +61,16 @@ def listed(coeffs, mistake=None) -> np.ndarray:
     :data:`DECREASING_POWERS`."""
     a = np.asarray(coeffs, dtype=float)
     return a[::-1].copy() if mistake is DECREASING_POWERS else a
+
+
+#: Exact headings, where real code trips (a cos or sin that is 0, or 0 only up to rounding),
+#: and the unit vectors they point along.
+EXACT_HEADINGS = [
+    (0.0, (1.0, 0.0)),
+    (math.pi / 2, (0.0, 1.0)),
+    (math.pi, (-1.0, 0.0)),
+    (-math.pi / 2, (0.0, -1.0)),
+]
 
 
 def cubic(p0, v0, pf, vf, T) -> np.ndarray:

@@ -23,6 +23,7 @@ from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
 from ._common import (
     DECREASING_POWERS,
     DURATION_15,
+    EXACT_HEADINGS,
     ONE_ELEMENT,
     cubic,
     draw,
@@ -431,15 +432,6 @@ def _pipeline_case(label, start, goal, T, n=9, n_fd=0, why=""):
     return Case(label, (list(start), list(goal), T, t), array_args=(3,), meta=meta, why=why)
 
 
-#: Exact headings and the unit vectors they point along.
-_HEADINGS = [
-    (0.0, (1.0, 0.0)),
-    (math.pi / 2, (0.0, 1.0)),
-    (math.pi, (-1.0, 0.0)),
-    (-math.pi / 2, (0.0, -1.0)),
-]
-
-
 def _moves_enough(start, goal, T) -> bool:
     """Far enough apart, and never slower than 0.1 m/s: away from the flatness singularity
     (V = 0), where tolerances mean little."""
@@ -458,7 +450,7 @@ def _hidden_pipeline(rng):
         if _moves_enough(start, goal, T):
             cases.append(_pipeline_case(f"hidden {len(cases) + 1}", start, goal, T, n=9, n_fd=3))
     # Straight along an axis: one velocity component is 0 throughout, and so is omega.
-    heading, (ux, uy) = _HEADINGS[int(rng.integers(4))]
+    heading, (ux, uy) = EXACT_HEADINGS[int(rng.integers(4))]
     v0, vf, T = draw(rng, 0.5, 1), draw(rng, 0.5, 1), draw(rng, 5, 12, 1)
     d = round((v0 + vf) / 2 * T, 2)
     start = (draw(rng, -3, 3), draw(rng, -3, 3), heading, v0)
@@ -466,7 +458,7 @@ def _hidden_pipeline(rng):
     why = "straight along an axis: one velocity component and omega are 0 throughout"
     cases.append(_pipeline_case("hidden 5", start, goal, T, n=9, n_fd=3, why=why))
     while len(cases) < 6:  # headings of exactly 0, +-pi/2 or pi at both ends
-        h0, hf = (_HEADINGS[int(k)][0] for k in rng.integers(4, size=2))
+        h0, hf = (EXACT_HEADINGS[int(k)][0] for k in rng.integers(4, size=2))
         start = (draw(rng, -5, 5), draw(rng, -5, 5), h0, draw(rng, 0.3, 1))
         goal = (draw(rng, -5, 5), draw(rng, -5, 5), hf, draw(rng, 0.3, 1))
         T = draw(rng, 5, 20, 1)

@@ -24,7 +24,7 @@ from ..check.compare import Tol, as_array, fmt, is_verdict
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 from ..reporting.feedback_plot import Panel, Picture, Series
-from ._common import cubic, draw
+from ._common import EXACT_HEADINGS, cubic, draw
 
 side_slip = reference("side_slip")
 pointwise_speed = reference("pointwise_speed")
@@ -224,8 +224,9 @@ def _samples(t):
     return [round(float(v), 12) for v in t]
 
 
-def _slip_case(label, x, y, theta, t, tol):
-    return Case(label, (*[_samples(v) for v in (x, y, theta, t)], tol), array_args=(0, 1, 2, 3))
+def _slip_case(label, x, y, theta, t, tol, why=""):
+    args = (*[_samples(v) for v in (x, y, theta, t)], tol)
+    return Case(label, args, array_args=(0, 1, 2, 3), why=why)
 
 
 #: The homework's flat cubics (chapter 5), in numpy: the public cases are built in the
@@ -243,12 +244,26 @@ def _public_slip():
     hw_t = np.linspace(0.0, HW_T, 11)
     hw_x, hw_y = P.polyval(hw_t, HW_AX), P.polyval(hw_t, HW_AY)
     return (
-        _slip_case("along x, facing x", 0.5 * t, 0 * t, 0 * t, t, 0.01),
-        _slip_case("crab: along y, facing x", 0 * t, t, 0 * t, t, 0.05),
         _slip_case(
-            "homework curve, heading held at -pi/2", hw_x, hw_y, 0 * hw_t - math.pi / 2, hw_t, 0.1
+            "along x, facing x",
+            *(0.5 * t, 0 * t, 0 * t, t, 0.01),
+            why="along its heading of exactly 0 (yd = 0): no slip, drivable",
         ),
-        _slip_case("quarter circle, facing along it", np.sin(arc), 1 - np.cos(arc), arc, arc, 0.1),
+        _slip_case(
+            "crab: along y, facing x",
+            *(0 * t, t, 0 * t, t, 0.05),
+            why="sideways (xd = 0) while facing +x: the whole speed is slip, -1 m/s",
+        ),
+        _slip_case(
+            "homework curve, heading held at -pi/2",
+            *(hw_x, hw_y, 0 * hw_t - math.pi / 2, hw_t, 0.1),
+            why="the homework's path with the heading held at exactly -pi/2: it slips",
+        ),
+        _slip_case(
+            "quarter circle, facing along it",
+            *(np.sin(arc), 1 - np.cos(arc), arc, arc, 0.1),
+            why="turning, facing along the path: only the one-sided ends differ from 0",
+        ),
     )
 
 
@@ -278,6 +293,18 @@ def _hidden_slip(rng):
         off = 0.0 if i % 2 == 0 else (-0.5 if i % 4 == 1 else 0.4)
         tol = draw(rng, 0.03, 0.1)
         cases.append(_slip_case(f"hidden {i + 1}", s.x, s.y, s.theta + off, t, tol))
+    # Straight along an axis, facing exactly along it (0, pi/2, pi or -pi/2): one velocity
+    # component is exactly 0, and cos or sin of the heading is 0 up to rounding.
+    heading, (ux, uy) = EXACT_HEADINGS[int(rng.integers(4))]
+    t = np.unique(np.round(np.concatenate([[0.0, 4.0], rng.uniform(0, 4, 8)]), 3))
+    d = 0.5 * t + 0.05 * t**2  # speeding up
+    x0, y0 = draw(rng, -3, 3), draw(rng, -3, 3)
+    why = "straight along an axis, heading exactly 0, pi/2, pi or -pi/2: drivable"
+    cases.append(
+        _slip_case(
+            "hidden on an axis", x0 + ux * d, y0 + uy * d, 0 * t + heading, t, 0.01, why=why
+        )
+    )
     return cases
 
 
@@ -327,6 +354,10 @@ def _slip_picture(case, got, expected):
     return Picture(f"4.1 side_slip, {case.label}: your residual", [panel], note)
 
 
+def _rescale_case(label, V, omega, v_max, omega_max, why=""):
+    return Case(label, (list(V), list(omega), v_max, omega_max), array_args=(0, 1), why=why)
+
+
 def _hidden_rescale(rng):
     cases = []
     for i in range(6):
@@ -335,7 +366,18 @@ def _hidden_rescale(rng):
         omega = [0.0 if rng.random() < 0.25 else draw(rng, -3, 3) for _ in range(n)]
         omega[i % n] = 0.0  # every case drives straight somewhere
         v_max, w_max = draw(rng, 0.3, 1.0), draw(rng, 0.4, 1.5)
-        cases.append(Case(f"hidden {i + 1}", (V, omega, v_max, w_max), array_args=(0, 1)))
+        why = f"omega exactly 0 at sample {i % n}: no turn-rate limit there"
+        cases.append(_rescale_case(f"hidden {i + 1}", V, omega, v_max, w_max, why))
+    # A straight stretch between two turns, and a path straight throughout; some samples
+    # faster than V_max, some slower.
+    v_max, w_max = draw(rng, 0.4, 0.8), draw(rng, 0.4, 1.2)
+    V = [draw(rng, 0.1, 0.35), *(draw(rng, 0.9, 1.4) for _ in range(3)), draw(rng, 0.1, 0.35)]
+    omega = [draw(rng, 1.5, 3), 0.0, 0.0, 0.0, draw(rng, -3, -1.5)]
+    why = "a straight stretch: omega = 0 at three samples in a row, between turns both ways"
+    cases.append(_rescale_case("hidden straight stretch", V, omega, v_max, w_max, why))
+    V = [draw(rng, 0.1, 1.2) for _ in range(5)]
+    why = "straight throughout: omega = 0 at every sample, only V_max binds"
+    cases.append(_rescale_case("hidden straight", V, [0.0] * 5, v_max, w_max, why))
     return cases
 
 
@@ -524,16 +566,28 @@ def _clocks_reference(ax, ay, T, v_max, omega_max):
     return c.length, c.T, required_stretch(traj, v_max, omega_max) * T
 
 
-def _clocks_case(label, ax, ay, T, v_max, omega_max):
+def _clocks_case(label, ax, ay, T, v_max, omega_max, why=""):
     args = ([float(a) for a in ax], [float(a) for a in ay], float(T), v_max, omega_max)
-    return Case(label, args, array_args=(0, 1))
+    return Case(label, args, array_args=(0, 1), why=why)
 
 
 def _public_clocks():
     return (
-        _clocks_case("homework, V_max = 0.5, omega_max = 1", HW_AX, HW_AY, HW_T, 0.5, 1.0),
-        _clocks_case("homework, V_max = 1, omega_max = 0.5", HW_AX, HW_AY, HW_T, 1.0, 0.5),
-        _clocks_case("S-bend, V_max = 0.6, omega_max = 0.8", S_AX, S_AY, 8.0, 0.6, 0.8),
+        _clocks_case(
+            "homework, V_max = 0.5, omega_max = 1",
+            *(HW_AX, HW_AY, HW_T, 0.5, 1.0),
+            why="the lesson's homework: 8.494 m, 20.11 s against 27.04 s",
+        ),
+        _clocks_case(
+            "homework, V_max = 1, omega_max = 0.5",
+            *(HW_AX, HW_AY, HW_T, 1.0, 0.5),
+            why="the same path with only the turn-rate limit binding",
+        ),
+        _clocks_case(
+            "S-bend, V_max = 0.6, omega_max = 0.8",
+            *(S_AX, S_AY, 8.0, 0.6, 0.8),
+            why="turns both ways, and T = 8 s (not 15)",
+        ),
     )
 
 
@@ -546,7 +600,25 @@ def _hidden_clocks(rng):
             continue  # nothing to slow down: no comparison to make
         label = f"hidden {len(cases) + 1}"
         cases.append(_clocks_case(label, traj.ax, traj.ay, traj.T, v_max, w_max))
+    # Straight along an axis, at an exact heading: omega = 0 throughout, and only the speed
+    # limit binds.
+    heading, (ux, uy) = EXACT_HEADINGS[int(rng.integers(4))]
+    v0, vf, T = draw(rng, 0.3, 0.6), draw(rng, 0.3, 0.6), draw(rng, 6, 14, 1)
+    d = round(draw(rng, 1.2, 1.6) * (v0 + vf) / 2 * T, 2)  # faster in the middle than at the ends
+    x0, y0 = draw(rng, -3, 3), draw(rng, -3, 3)
+    ax = cubic(x0, ux * v0 + 0.0, x0 + ux * d, ux * vf + 0.0, T)
+    ay = cubic(y0, uy * v0 + 0.0, y0 + uy * d, uy * vf + 0.0, T)
+    v_max = round(0.8 * float(np.max(np.hypot(*_speeds(ax, ay, T)))), 2)
+    why = "straight along an axis: omega = 0 throughout, only the speed limit binds"
+    cases.append(_clocks_case("hidden straight", ax, ay, T, v_max, draw(rng, 0.3, 1.2), why))
     return cases
+
+
+def _speeds(ax, ay, T, n=2001):
+    """xd and yd of the flat trajectory (ax, ay) at n times over [0, T]."""
+    P = np.polynomial.polynomial
+    t = np.linspace(0.0, T, n)
+    return P.polyval(t, P.polyder(ax)), P.polyval(t, P.polyder(ay))
 
 
 def _clocks_parts(got):
@@ -640,15 +712,15 @@ EXERCISE = Exercise(
             outputs=(Output("V_tilde", SLIP_TOL), Output("omega_tilde", SLIP_TOL)),
             reference=pointwise_speed,
             public=(
-                Case(
+                _rescale_case(
                     "the three points of the lesson",
-                    ([0.9, 0.2, 0.3], [0.0, 1.6, -0.2], 0.5, 1.0),
-                    array_args=(0, 1),
+                    *([0.9, 0.2, 0.3], [0.0, 1.6, -0.2], 0.5, 1.0),
+                    why="omega = 0 at A (straight, too fast); the turn-rate limit binds at B",
                 ),
-                Case(
+                _rescale_case(
                     "straight, then turning both ways",
-                    ([0.4, 1.2, 0.9, 0.6, 0.3], [0.0, 0.0, -1.5, 0.3, 2.0], 1.0, 0.6),
-                    array_args=(0, 1),
+                    *([0.4, 1.2, 0.9, 0.6, 0.3], [0.0, 0.0, -1.5, 0.3, 2.0], 1.0, 0.6),
+                    why="omega = 0 at two samples in a row, then turns of both signs",
                 ),
             ),
             hidden=_hidden_rescale,
@@ -669,11 +741,17 @@ EXERCISE = Exercise(
             outputs=(Output("tau", SLIP_TOL),),
             reference=arc_length_clock,
             public=(
-                Case("2 m at 0.5 m/s, then 1 m", ([0.0, 2.0, 3.0], [0.5, 0.5, 1.0]), (0, 1)),
+                Case(
+                    "2 m at 0.5 m/s, then 1 m",
+                    ([0.0, 2.0, 3.0], [0.5, 0.5, 1.0]),
+                    (0, 1),
+                    why="steps of 2 m and 1 m: each step takes its own length",
+                ),
                 Case(
                     "speeding up and slowing down",
                     ([0.0, 0.5, 1.0, 2.0, 2.5], [0.25, 0.5, 1.0, 0.5, 0.2]),
                     (0, 1),
+                    why="the speed differs at the two ends of every step: trapezoids",
                 ),
             ),
             hidden=_hidden_clock,

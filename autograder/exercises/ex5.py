@@ -245,9 +245,9 @@ def _cost_picture(case, got, expected):
     return Picture(f"5.2 cost_matrix, {case.label}: your Q", [panel])
 
 
-def _qp_case(label, waypoints, durations, r):
+def _qp_case(label, waypoints, durations, r, why=""):
     args = ([float(w) for w in waypoints], [float(h) for h in durations], r)
-    return Case(label, args, array_args=(0, 1))
+    return Case(label, args, array_args=(0, 1), why=why)
 
 
 #: The chapter's route (x coordinates of its four waypoints), 3 s per segment, minimum snap.
@@ -261,6 +261,12 @@ def _hidden_qp(rng, orders=(3, 4, 2, 3, 4)):
         w = np.round(np.cumsum(rng.normal(0, 2, N + 1)), 2)
         h = [draw(rng, 0.5, 3, 1) for _ in range(N)]
         cases.append(_qp_case(f"hidden {i + 1}", w, h, r))
+    # One segment: no joints at all (a loop over the joints runs zero times), and the
+    # constraints alone fix the coefficients.
+    r = int(rng.integers(2, 5))
+    w = [draw(rng, -3, 3), draw(rng, -3, 3)]
+    why = "one segment: no joints, and the constraints alone fix the coefficients"
+    cases.append(_qp_case("hidden one segment", w, [draw(rng, 0.5, 3, 1)], r, why))
     return cases
 
 
@@ -464,6 +470,8 @@ def _cheapest_property(case, got):
     cost = float(x @ Q @ x)
     rng = np.random.default_rng(len(x))
     basis = null_space(A)
+    if basis.shape[1] == 0:
+        return True, "the constraints fix the coefficients: no feasible perturbation to try"
     for _ in range(8):
         d = basis @ rng.normal(size=basis.shape[1])
         d *= 1e-3 * (1 + np.linalg.norm(x)) / np.linalg.norm(d)
@@ -567,9 +575,21 @@ EXERCISE = Exercise(
             outputs=(Output("Q", EXACT),),
             reference=derivative_cost_matrix,
             public=(
-                Case("acceleration of a cubic on [0, 2] (chapter 7)", (2.0, 2, 4)),
-                Case("jerk, quintic, T = 1", (1.0, 3, 6)),
-                Case("snap, degree 7, T = 1.5", (1.5, 4, 8)),
+                Case(
+                    "acceleration of a cubic on [0, 2] (chapter 7)",
+                    (2.0, 2, 4),
+                    why="chapter 7's example; T = 2, so each power of T shows",
+                ),
+                Case(
+                    "jerk, quintic, T = 1",
+                    (1.0, 3, 6),
+                    why="T = 1: every power of T is 1, the factors alone show",
+                ),
+                Case(
+                    "snap, degree 7, T = 1.5",
+                    (1.5, 4, 8),
+                    why="minimum snap: the factors j! / (j - 4)! reach 840",
+                ),
             ),
             hidden=_hidden_cost,
             properties=(
@@ -589,9 +609,22 @@ EXERCISE = Exercise(
             outputs=(Output("A", EXACT), Output("b", EXACT)),
             reference=_constraints_reference,
             public=(
-                _qp_case("one jerk segment, 0 to 1 in 2 s", (0.0, 1.0), (2.0,), 3),
-                _qp_case("two jerk segments of 1 s and 2 s", (0.0, 1.0, 3.0), (1.0, 2.0), 3),
-                _qp_case("the chapter's route in x, minimum snap", *CHAPTER_X, 4),
+                _qp_case(
+                    "one jerk segment, 0 to 1 in 2 s",
+                    *((0.0, 1.0), (2.0,), 3),
+                    why="one segment: no joints, only the two ends",
+                ),
+                _qp_case(
+                    "two jerk segments of 1 s and 2 s",
+                    *((0.0, 1.0, 3.0), (1.0, 2.0), 3),
+                    why="one joint; the second segment ends at local time 2, global time 3",
+                ),
+                _qp_case(
+                    "the chapter's route in x, minimum snap",
+                    *CHAPTER_X,
+                    4,
+                    why="chapter 7's route: two joints, derivatives 0 to 3 continuous",
+                ),
             ),
             hidden=_hidden_qp,
             properties=(
@@ -611,10 +644,21 @@ EXERCISE = Exercise(
             outputs=(Output("coefficients", Tol(rtol=1e-6, atol=1e-8)),),
             reference=_coefficients_reference,
             public=(
-                _qp_case("two jerk segments of 1 s and 2 s", (0.0, 1.0, 3.0), (1.0, 2.0), 3),
-                _qp_case("the chapter's route in x, minimum snap", *CHAPTER_X, 4),
                 _qp_case(
-                    "minimum acceleration, three segments", (0.0, 2.0, 1.0, 3.0), (1.0, 1.5, 1.0), 2
+                    "two jerk segments of 1 s and 2 s",
+                    *((0.0, 1.0, 3.0), (1.0, 2.0), 3),
+                    why="segments of different lengths: each block of Q has its own",
+                ),
+                _qp_case(
+                    "the chapter's route in x, minimum snap",
+                    *CHAPTER_X,
+                    4,
+                    why="chapter 7's minimum-snap route, 3 s per segment",
+                ),
+                _qp_case(
+                    "minimum acceleration, three segments",
+                    *((0.0, 2.0, 1.0, 3.0), (1.0, 1.5, 1.0), 2),
+                    why="r = 2 (cubic segments), and a route that turns back",
                 ),
             ),
             hidden=_hidden_qp,

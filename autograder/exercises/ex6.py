@@ -26,7 +26,7 @@ from ..check.compare import Tol, as_array, fmt
 from ..check.misconceptions import Mistake
 from ..check.variants import Numbers
 from ..reporting.feedback_plot import Arrows, Panel, Picture, Points, Series
-from ._common import cubic, draw
+from ._common import EXACT_HEADINGS, cubic, draw
 
 tracking_law = reference("tracking_law")
 tracking_errors = reference("tracking_errors")
@@ -204,8 +204,9 @@ NUMBERS = Numbers(
 # --- Cases, properties and pictures (grader only) ----------------------------------------------
 
 
-def _law_case(label, ref, poses, gains, meta=None):
-    return Case(label, (list(ref), [list(p) for p in poses], list(gains)), (0, 1), meta or {})
+def _law_case(label, ref, poses, gains, meta=None, why=""):
+    args = (list(ref), [list(p) for p in poses], list(gains))
+    return Case(label, args, (0, 1), meta or {}, why=why)
 
 
 def _hidden_law(rng):
@@ -220,6 +221,20 @@ def _hidden_law(rng):
         gains = [draw(rng, 0.5, 3), draw(rng, 2, 10), draw(rng, 1, 6)]
         meta = {"on": 0, "left": 1, "d": d}
         cases.append(_law_case(f"hidden {i + 1}", ref, [ref[:3], left, *others], gains, meta))
+    # Headings of exactly 0, pi/2, pi or -pi/2, where a cos or sin is 0 (up to rounding): the
+    # reference facing along an axis, robots beside it, straight behind it, and facing the
+    # other way (theta_r - theta = pi exactly, or -pi).
+    thr, (ux, uy) = EXACT_HEADINGS[int(rng.integers(4))]
+    xr, yr, d, behind = draw(rng, -3, 3), draw(rng, -3, 3), 0.2, draw(rng, 0.1, 0.5)
+    ref = [xr, yr, thr, draw(rng, 0.2, 1.5), draw(rng, -0.8, 0.8)]
+    left = [round(xr - d * uy, 12) + 0.0, round(yr + d * ux, 12) + 0.0, thr]
+    back = [round(xr - behind * ux, 12) + 0.0, round(yr - behind * uy, 12) + 0.0, thr]
+    reverse = [xr, yr, EXACT_HEADINGS[(EXACT_HEADINGS.index((thr, (ux, uy))) + 2) % 4][0]]
+    gains = [draw(rng, 0.5, 3), draw(rng, 2, 10), draw(rng, 1, 6)]
+    why = "the reference heading exactly 0, pi/2, pi or -pi/2; a robot facing the other way"
+    meta = {"on": 0, "left": 1, "d": d}
+    poses = [ref[:3], left, back, reverse]
+    cases.append(_law_case("hidden exact headings", ref, poses, gains, meta, why))
     return cases
 
 
@@ -310,8 +325,8 @@ def _by_hand_picture(n, values):
     return Picture("6.1 where your commands take the robot in 0.5 s", [panel])
 
 
-def _replan_case(label, pose, speed, goal, t, T):
-    return Case(label, (list(pose), speed, list(goal), t, T))
+def _replan_case(label, pose, speed, goal, t, T, why=""):
+    return Case(label, (list(pose), speed, list(goal), t, T), why=why)
 
 
 def _hidden_replan(rng):
@@ -322,6 +337,12 @@ def _hidden_replan(rng):
         t = round(T - (draw(rng, 0.1, 0.9) if i % 2 else draw(rng, 2, T - 1)), 2)
         pose = [draw(rng, -4, 4), draw(rng, -4, 4), draw(rng, -3.1, 3.1, 3)]
         cases.append(_replan_case(f"hidden {i + 1}", pose, draw(rng, 0.2, 1), goal, t, T))
+    # Due now: no time remains (t = T), so the whole horizon is MIN_HORIZON; and T not 15.
+    goal = [draw(rng, -4, 4), draw(rng, -4, 4), draw(rng, -3.1, 3.1, 3), draw(rng, 0.3, 1)]
+    pose = [draw(rng, -4, 4), draw(rng, -4, 4), draw(rng, -3.1, 3.1, 3)]
+    T = draw(rng, 8, 20, 1)
+    why = "t = T: no time remains (not a division by 0), plan over MIN_HORIZON"
+    cases.append(_replan_case("hidden due now", pose, draw(rng, 0.2, 1), goal, T, T, why))
     return cases
 
 
@@ -449,8 +470,8 @@ def final_errors(poses, goal) -> np.ndarray:
     return np.hypot(poses[:, -1, 0] - goal[0], poses[:, -1, 1] - goal[1])
 
 
-def _loop_case(label, seeds, dt):
-    return Case(label, (list(START), list(GOAL), T_HW, dt, list(seeds)))
+def _loop_case(label, seeds, dt, why=""):
+    return Case(label, (list(START), list(GOAL), T_HW, dt, list(seeds)), why=why)
 
 
 def _hidden_loop(rng, per_case=5, cases=3):
@@ -562,12 +583,14 @@ EXERCISE = Exercise(
                     (1.0, 0.0, 0.0, 1.0, 0.0),
                     [(1.0, -0.1, 0.0)],
                     GAINS,
+                    why="chapter 9's example: heading exactly 0, the reference to the left",
                 ),
                 _law_case(
                     "four robots around one reference",
                     (2.0, 1.0, math.pi / 2, 0.8, 0.3),
                     [(2.0, 1.0, math.pi / 2), (2.2, 0.9, 1.4), (1.7, 1.2, 2.0), (2.0, 0.5, -3.0)],
                     GAINS,
+                    why="poses of shape (4, 3); one on the reference; e_theta wraps past pi",
                 ),
             ),
             hidden=_hidden_law,
@@ -588,8 +611,16 @@ EXERCISE = Exercise(
             outputs=(Output("ax", Tol(1e-6, 1e-9)), Output("ay", Tol(1e-6, 1e-9))),
             reference=_replan_reference,
             public=(
-                _replan_case("pushed aside, 9 s to go", (1.6, 0.3, -0.9), 0.7, GOAL, 6.0, T_HW),
-                _replan_case("0.4 s to go", (4.9, 4.8, -1.5), 0.55, GOAL, 14.6, T_HW),
+                _replan_case(
+                    "pushed aside, 9 s to go",
+                    *((1.6, 0.3, -0.9), 0.7, GOAL, 6.0, T_HW),
+                    why="the homework's goal, 9 s left: over T - t, not T",
+                ),
+                _replan_case(
+                    "0.4 s to go",
+                    *((4.9, 4.8, -1.5), 0.55, GOAL, 14.6, T_HW),
+                    why="less than MIN_HORIZON left: aim where the goal will be",
+                ),
             ),
             hidden=_hidden_replan,
             properties=(
@@ -609,8 +640,16 @@ EXERCISE = Exercise(
             outputs=(Output("poses", Tol(rtol=1e-6, atol=1e-6)),),
             reference=closed_loop_reference,
             public=(
-                _loop_case("the chapter's seeds 0 to 2, dt = 0.5 s", (0, 1, 2), 0.5),
-                _loop_case("seed 0, dt = 0.1 s", (0,), 0.1),
+                _loop_case(
+                    "the chapter's seeds 0 to 2, dt = 0.5 s",
+                    *((0, 1, 2), 0.5),
+                    why="chapter 9's seeds, three at once, in coarse steps",
+                ),
+                _loop_case(
+                    "seed 0, dt = 0.1 s",
+                    *((0,), 0.1),
+                    why="chapter 9's step of 0.1 s: 150 steps",
+                ),
             ),
             hidden=_hidden_loop,
             properties=(
