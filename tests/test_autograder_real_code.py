@@ -15,7 +15,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 from submissions import cache
-from submissions.mutants import REAL
+from submissions.mutants import REAL, WRONG
 from submissions.sections import detail_sections
 
 from autograder.check.compare import literal
@@ -117,6 +117,34 @@ def test_a_speed_or_turn_rate_from_one_component_loses_points_on_the_axes(name):
     assert not all(o.passed for _, o in hidden.cases)  # hidden cases on the axes too
     section = detail_sections(terminal(result))["2.1"]
     assert problem in section and "why        headings exactly 0, pi/2, pi and -pi/2" in section
+
+
+# --- 0 / 0 in the speed rescaling where omega = 0 -------------------------------------------------
+
+
+def test_a_speed_rescaled_by_zero_over_zero_loses_points_where_omega_is_zero():
+    result = graded("rescale-zero-over-zero")
+    assert scores(result)["4.3"] < 2 and result.score == 8 + scores(result)["4.3"]
+    assert failing_public(result, "4.3") == {
+        "the three points of the lesson",
+        "straight, then turning both ways",
+    }
+    hidden = next(g for g in question(result, "4.3").groups if g.kind == "hidden")
+    assert not any(o.passed for label, o in hidden.cases if "straight" in label)
+    section = detail_sections(terminal(result))["4.3"]
+    assert "got nan" in section and "why        omega = 0 at A (straight, too fast)" in section
+    labels = [
+        label for p in question(result, "4.3").figure.panels for label in feedback_plot._labels(p)
+    ]
+    assert "your V~: not a number (NaN)" in labels
+
+
+def test_an_unguarded_division_by_omega_that_gives_infinity_keeps_full_marks():
+    """omega_max V / |omega| is +inf where omega = 0: a warning, but the minimum ignores it, so
+    the speed is right and so is the score."""
+    result = graded("rescale-unguarded-infinity")
+    assert result.score == pytest.approx(10) and not result.cells
+    assert not any(q.mistakes for q in result.questions)
 
 
 # --- The real cause, first ----------------------------------------------------------------------
@@ -287,7 +315,10 @@ def test_a_time_limit_names_the_cell_and_the_running_line_and_suggests_vectorisi
 # --- New named mistakes: each with its picture --------------------------------------------------
 
 
-@pytest.mark.parametrize("mutant", REAL, ids=lambda m: m.name)
+ZERO_OVER_ZERO = next(m for m in WRONG if m.name == "rescale-zero-over-zero")
+
+
+@pytest.mark.parametrize("mutant", [*REAL, ZERO_OVER_ZERO], ids=lambda m: m.name)
 def test_each_real_mistake_comes_with_a_picture_of_the_students_result(mutant):
     result = graded(mutant.name)
     ((qid, _),) = mutant.mistakes.items()

@@ -85,6 +85,14 @@ LEFT_SUM = Mistake(
     "averages 1 / V~ at both ends of the step.",
     "Work out the clock of two steps by hand with the trapezoid rule and compare.",
 )
+ZERO_OVER_ZERO = Mistake(
+    "rescale-zero-over-zero",
+    "0 / 0 where omega = 0",
+    "Your new speed is NaN where omega = 0: your rescaling divides by omega there (the ratio "
+    "omega~ / omega of a clipped turn rate, say), and 0 / 0 is not a number.",
+    "Where omega = 0 the robot drives straight and the turn-rate limit does not bind: keep "
+    "min(V, V_max) there, and divide only where omega != 0 (np.divide(..., where=...)).",
+)
 RESCALING = (SPEED_UP, TURN_LIMIT_AS_SPEED, OMEGA_NOT_RESCALED)
 
 
@@ -111,6 +119,9 @@ def rescale(V, omega, v_max, omega_max, mistake=None):
     np.divide(omega_max * V, turn, out=turning, where=turn > 0)
     if mistake is TURN_LIMIT_AS_SPEED:
         turning = np.full(V.shape, float(omega_max))
+    if mistake is ZERO_OVER_ZERO:  # V omega~ / omega, omega~ clipped: 0 / 0 where omega = 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            turning = V * np.clip(omega, -omega_max, omega_max) / omega
     V_tilde = np.minimum(v_max, turning)
     if mistake is not SPEED_UP:
         V_tilde = np.minimum(V, V_tilde)
@@ -141,7 +152,11 @@ def _slip_wrong(mistake, x, y, theta, t, tol):
 
 
 def _rescale_wrong(mistake, V, omega, v_max, omega_max):
-    return [rescale(V, omega, v_max, omega_max, mistake)]
+    V_tilde, omega_tilde = rescale(V, omega, v_max, omega_max, mistake)
+    if mistake is ZERO_OVER_ZERO:
+        # omega~ from the NaN speed is NaN too; the clipped turn rate itself is right (0).
+        return [(V_tilde, omega_tilde), (V_tilde, rescale(V, omega, v_max, omega_max)[1])]
+    return [(V_tilde, omega_tilde)]
 
 
 def _clock_wrong(mistake, s, V_tilde):
@@ -381,14 +396,16 @@ def _hidden_rescale(rng):
     return cases
 
 
-def _rescaled(case, got):
+def _rescaled(case, got, finite=True):
+    """``(V_tilde, omega_tilde)`` as arrays of one entry per sample (finite, unless not
+    ``finite``: a picture shows a NaN too)."""
     if not isinstance(got, list) or len(got) != 2:
         return None, "expected (V_tilde, omega_tilde)"
     n = len(case.args[0])
     out = []
     for name, g in zip(("V_tilde", "omega_tilde"), got):
         arr, problem = as_array(g)
-        if arr is None or arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        if arr is None or arr.shape != (n,) or (finite and not np.all(np.isfinite(arr))):
             return None, problem or f"{name} must be {n} finite numbers; got {fmt(g)}"
         out.append(arr)
     return out, ""
@@ -451,7 +468,7 @@ def _speed_panels(V, omega, v_max, w_max, yours, reference_values=None):
 
 
 def _rescale_picture(case, got, expected):
-    parts, _ = _rescaled(case, got)
+    parts, _ = _rescaled(case, got, finite=False)
     if parts is None:
         return None
     V, omega, v_max, w_max = case.args
@@ -728,7 +745,7 @@ EXERCISE = Exercise(
                 Property("slower only, within both limits", _limits_property),
                 Property("the same path", _curvature_property),
             ),
-            mistakes=RESCALING,
+            mistakes=(*RESCALING, ZERO_OVER_ZERO),
             wrong=_rescale_wrong,
             picture=_rescale_picture,
         ),

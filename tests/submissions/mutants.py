@@ -311,6 +311,20 @@ MISCONCEPTIONS = [
     ),
 ]
 
+#: rescale_speed's turn-rate limit on the speed, guarded at omega = 0 (the solution's) ...
+_RESCALE_GUARDED = (
+    "    turn = np.abs(omega)\n"
+    "    turning = np.full(V.shape, np.inf)  # driving straight: no turn-rate limit\n"
+    "    np.divide(omega_max * V, turn, out=turning, where=turn > 0)\n"
+)
+#: ... from the clipped turn rate, V omega~ / omega: 0 / 0 = NaN where omega = 0 ...
+_RESCALE_BY_CLIPPED_RATIO = (
+    "    # Clip the turn rate, then keep the curvature: V~ / V = omega~ / omega.\n"
+    "    turning = V * np.clip(omega, -omega_max, omega_max) / omega\n"
+)
+#: ... and unguarded, omega_max V / |omega|: +inf where omega = 0, which the minimum ignores.
+_RESCALE_UNGUARDED = "    turning = omega_max * V / np.abs(omega)\n"
+
 EX4 = [
     Mutant(
         "slip-without-time-step",
@@ -362,6 +376,14 @@ EX4 = [
         ),
         ("4.3",),
         mistakes={"4.3": "speed-up"},
+    ),
+    Mutant(
+        "rescale-zero-over-zero",
+        "ex4",
+        "rescale_speed clips the turn rate and scales V by omega~ / omega: 0 / 0 where omega = 0",
+        ((_RESCALE_GUARDED, _RESCALE_BY_CLIPPED_RATIO),),
+        ("4.3",),
+        mistakes={"4.3": "rescale-zero-over-zero"},
     ),
     Mutant(
         "rescale-omega-kept",
@@ -666,6 +688,14 @@ FAILING = {
             "the pipeline stores one-element arrays into array elements (NumPy 2 refuses)",
             ((_PIPELINE_END, _INTO_ELEMENTS),),
             ("2.3",),
+        ),
+        Mutant(
+            "rescale-unguarded-infinity",
+            "ex4",
+            "rescale_speed divides by |omega| unguarded: +inf where omega = 0, a warning, and "
+            "right",
+            ((_RESCALE_GUARDED, _RESCALE_UNGUARDED),),
+            (),
         ),
         Mutant(
             "stretch-sampled-in-a-loop",
