@@ -222,18 +222,19 @@ def _hidden_law(rng):
         meta = {"on": 0, "left": 1, "d": d}
         cases.append(_law_case(f"hidden {i + 1}", ref, [ref[:3], left, *others], gains, meta))
     # Headings of exactly 0, pi/2, pi or -pi/2, where a cos or sin is 0 (up to rounding): the
-    # reference facing along an axis, robots beside it, straight behind it, and facing the
-    # other way (theta_r - theta = pi exactly, or -pi).
+    # reference facing along an axis, robots on either side of it, straight behind it, and
+    # facing the other way (theta_r - theta = pi exactly, or -pi).
     thr, (ux, uy) = EXACT_HEADINGS[int(rng.integers(4))]
     xr, yr, d, behind = draw(rng, -3, 3), draw(rng, -3, 3), 0.2, draw(rng, 0.1, 0.5)
     ref = [xr, yr, thr, draw(rng, 0.2, 1.5), draw(rng, -0.8, 0.8)]
     left = [round(xr - d * uy, 12) + 0.0, round(yr + d * ux, 12) + 0.0, thr]
+    right = [round(xr + d * uy, 12) + 0.0, round(yr - d * ux, 12) + 0.0, thr]
     back = [round(xr - behind * ux, 12) + 0.0, round(yr - behind * uy, 12) + 0.0, thr]
     reverse = [xr, yr, EXACT_HEADINGS[(EXACT_HEADINGS.index((thr, (ux, uy))) + 2) % 4][0]]
     gains = [draw(rng, 0.5, 3), draw(rng, 2, 10), draw(rng, 1, 6)]
     why = "the reference heading exactly 0, pi/2, pi or -pi/2; a robot facing the other way"
     meta = {"on": 0, "left": 1, "d": d}
-    poses = [ref[:3], left, back, reverse]
+    poses = [ref[:3], left, right, back, reverse]
     cases.append(_law_case("hidden exact headings", ref, poses, gains, meta, why))
     return cases
 
@@ -474,7 +475,7 @@ def _loop_case(label, seeds, dt, why=""):
     return Case(label, (list(START), list(GOAL), T_HW, dt, list(seeds)), why=why)
 
 
-def _hidden_loop(rng, per_case=5, cases=3):
+def _hidden_loop(rng, per_case=5, cases=4):
     """Seeds whose pushes the reference tracker shakes off well within 0.15 m (a correct loop
     passes with room to spare) and open loop does not (it drifts at least 0.3 m)."""
     out = []
