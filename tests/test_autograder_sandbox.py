@@ -230,6 +230,7 @@ def test_the_kernel_gets_the_self_check_and_nothing_private():
     assert others == {
         "__init__.py",
         "authoring/__init__.py",
+        "authoring/rational.py",
         "authoring/spec.py",
         "reporting/__init__.py",
         "reporting/feedback_plot.py",
@@ -290,7 +291,9 @@ def test_the_kernel_runs_unprivileged_in_an_empty_directory_without_the_graders_
 ):
     monkeypatch.setenv("AUTOGRADER_TEST_SECRET", "hunter2")
     private = [ROOT / "solutions" / "ex1_cubic.ipynb", ROOT / "trajgen" / "polynomial.py"]
-    private += [ROOT / "autograder" / "exercises" / "ex1.py", ROOT / ".git" / "HEAD"]
+    # In a git worktree .git is a file naming the repository's own folder.
+    git = ROOT / ".git" / "HEAD" if (ROOT / ".git").is_dir() else ROOT / ".git"
+    private += [ROOT / "autograder" / "exercises" / "ex1.py", git]
     cells = [
         "import os, pwd\nprint(pwd.getpwuid(os.getuid()).pw_name, os.getuid())",
         "print(sorted(n for n in os.listdir('.') if not n.startswith('.')))",
