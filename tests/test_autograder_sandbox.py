@@ -268,7 +268,20 @@ def test_the_kernels_copy_runs_the_self_check_without_the_reference(tmp_path):
     assert "import trajgen" not in text and "from trajgen" not in text
 
 
-def test_the_checkout_is_private_except_the_environment():
+def test_the_kernels_view_hides_the_checkout_and_shows_the_interpreter(tmp_path):
+    opened, closed = tmp_path / "open", tmp_path / "open" / "closed"
+    (closed / "python").mkdir(parents=True)
+    opened.chmod(0o755)
+    closed.chmod(0o700)  # like /root: others cannot pass through to the interpreter inside
+    view = sandbox.kernel_view([sys.prefix, str(closed / "python")])
+    hidden = set(view["hide"])
+    for path in (ROOT, ROOT / "autograder", ROOT / "trajgen", closed):
+        assert str(path.resolve()) in hidden
+    assert str(opened) not in hidden
+    assert set(view["keep"]) == {os.path.realpath(sys.prefix), str(closed / "python")}
+
+
+def test_the_fallback_without_namespaces_locks_the_checkout_except_the_environment():
     keep = [sys.prefix]
     private = set(sandbox.private_paths(keep))
     for name in ("solutions", "trajgen", "autograder", "tests"):
@@ -297,19 +310,89 @@ def test_the_kernel_runs_unprivileged_in_an_empty_directory_without_the_graders_
         "print('AUTOGRADER_TEST_SECRET' in os.environ)",
         f"for p in {[str(p) for p in private]!r}:\n"
         "    try:\n        open(p).read(1); print('READ', p)\n"
-        "    except PermissionError:\n        print('denied')",
+        "    except OSError as exc:\n        print(type(exc).__name__)",
+        f"os.listdir({str(ROOT)!r})",
         "import trajgen",
         "from autograder.check import check\nprint(check.__module__)",
+        "import autograder, sys\nprint(autograder.__file__, sys.prefix)",
     ]
     ex = run(cells)
-    who, listing, secret, reads, imp, check = ex.runs
+    who, listing, secret, reads, checkout, imp, check, where = ex.runs
     name, uid = who.stdout.split()
     assert name.startswith("trajgen-student") and int(uid) != 0
     assert listing.stdout.strip() == "[]"
     assert secret.stdout.strip() == "False"
-    assert reads.stdout.split() == ["denied"] * 4
+    assert "READ" not in reads.stdout and len(reads.stdout.split()) == 4
+    assert checkout.ename == "PermissionError"
     assert imp.status == "error" and imp.ename == "ModuleNotFoundError"
     assert check.status == "ok" and check.stdout.strip() == "autograder.check"
+    # Its own copy of the self-check, and the grader's own interpreter (not a fallback).
+    lib, prefix = where.stdout.split()
+    assert not Path(lib).is_relative_to(ROOT) and prefix == sys.prefix
+
+
+@needs_root
+def test_the_kernels_copy_of_the_self_check_is_its_own_to_read_and_nobodys_to_change():
+    cells = [
+        "import autograder, os, pathlib\n"
+        "lib = pathlib.Path(autograder.__file__).parent\n"
+        "mode = lambda p: os.stat(p).st_mode & 0o777\n"
+        "print(mode(lib), mode(lib / 'check' / 'compare.py'))",
+        "(lib / 'check' / 'compare.py').write_text('')",
+    ]
+    ex = run(cells)
+    assert ex.runs[0].stdout.split() == [str(0o750), str(0o640)]
+    assert ex.runs[1].ename == "PermissionError"
+
+
+@needs_root
+def test_the_kernel_has_a_loopback_of_its_own_and_no_network():
+    import socket
+    import threading
+
+    listener = socket.create_server(("127.0.0.1", 0))
+    listener.settimeout(0.2)
+    port = listener.getsockname()[1]
+    accepted = []
+    stop = threading.Event()
+
+    def accept():
+        while not stop.is_set():
+            try:
+                accepted.append(listener.accept())
+            except TimeoutError:
+                continue
+
+    thread = threading.Thread(target=accept, daemon=True)
+    thread.start()
+    cells = [
+        "import socket\n"
+        "try:\n"
+        f"    socket.create_connection(('127.0.0.1', {port}), timeout=3)\n"
+        "    print('connected')\n"
+        "except OSError as exc:\n"
+        "    print(type(exc).__name__)",
+        # A name the grader's machine resolves (the package registry): not from the kernel.
+        "try:\n"
+        "    print(socket.getaddrinfo('pypi.org', 443)[0][4])\n"
+        "except OSError as exc:\n"
+        "    print(type(exc).__name__)",
+        "server = socket.create_server(('127.0.0.1', 0))\n"
+        "socket.create_connection(server.getsockname()).sendall(b'x')\n"
+        "print('own loopback', server.accept()[0].recv(1))",
+    ]
+    try:
+        ex = run(cells)
+    finally:
+        stop.set()
+        thread.join()
+        listener.close()
+    connect, lookup, own = ex.runs
+    assert connect.stdout.strip() == "ConnectionRefusedError"
+    assert accepted == []
+    assert lookup.stdout.strip() == "gaierror"
+    assert own.stdout.strip() == "own loopback b'x'"  # its own listener it does reach
+    assert ex.isolation == {"network": True, "files": "namespace", "note": ""}
 
 
 def test_nothing_written_in_one_run_is_there_in_the_next():
@@ -406,3 +489,7 @@ def test_without_root_the_kernel_runs_as_the_grader_with_the_same_limits(monkeyp
     assert ex.runs[1].stdout.strip() == "-9"  # killed when its cell ended
     assert ex.runs[2].ename == "MemoryError" and ex.runs[2].limit == "memory"
     assert [p for p in sandbox.processes() if _cmdline(p.pid) == "sleep 987.321"] == []
+    # And the run says plainly what it lacked.
+    assert ex.isolation["network"] is False and ex.isolation["files"] == "none"
+    assert ex.notes == [ex.isolation["note"]]
+    assert ex.notes[0].startswith("the network was not isolated: the student's kernel could")

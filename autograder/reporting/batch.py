@@ -377,11 +377,12 @@ def grade_all(
 
 
 def _warm_up() -> None:
-    """Find the kernel's interpreter once, here, rather than in every worker."""
+    """Probe the kernel's isolation and find its interpreter once, here, rather than in every
+    worker."""
     with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
         os.chmod(tmp, 0o711)
         try:
-            sandbox.find_interpreter(acct, Path(tmp))
+            sandbox.find_interpreter(acct, Path(tmp), sandbox.isolation(acct))
         except sandbox.SandboxError:
             pass  # each grading reports it
 

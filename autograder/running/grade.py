@@ -325,6 +325,7 @@ def _grade_notebook(nb, ex: Exercise, result: GradeResult, limits: Limits, ctx) 
         )
     except runner.KernelUnavailable as exc:
         raise CannotGrade(str(exc)) from None
+    result.notes += execution.notes
     for (number, src), run in zip(cells, execution.runs[:n_student]):
         book.runs[number] = run
         _note_cell(result, book, number, src, run)

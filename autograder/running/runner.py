@@ -67,6 +67,13 @@ class Execution:
     runs: list[CellRun]
     restarts: int = 0
     events: list[str] = field(default_factory=list)
+    #: How the kernel was isolated (:meth:`autograder.sandbox.Isolation.to_json`).
+    isolation: dict = field(default_factory=dict)
+
+    @property
+    def notes(self) -> list[str]:
+        """What a report must say about the run: that the kernel was not isolated, say."""
+        return [self.isolation["note"]] if self.isolation.get("note") else []
 
     @property
     def limits(self) -> list[CellRun]:
@@ -447,6 +454,7 @@ def execute(
     runs: list[CellRun] = []
     try:
         with sandbox.sandbox(limits) as box:
+            iso = box.isolation.to_json()
             runner = _Pass(
                 box,
                 sources,
@@ -464,7 +472,7 @@ def execute(
                         CellRun(i, "not_run", note="not run: the notebook's time was up")
                         for i in range(len(runs), len(sources))
                     ]
-                    return _described(Execution(runs, attempt, events), limits, timeouts)
+                    return _described(Execution(runs, attempt, events, iso), limits, timeouts)
                 bad = runs[lost]
                 what = (
                     "the kernel died"
@@ -484,7 +492,7 @@ def execute(
         CellRun(i, "not_run", note="not run: the kernel was lost too many times")
         for i in range(len(runs), len(sources))
     ]
-    return _described(Execution(runs, max_restarts, events), limits, timeouts)
+    return _described(Execution(runs, max_restarts, events, iso), limits, timeouts)
 
 
 def _described(execution: Execution, limits: Limits, timeouts: list[float]) -> Execution:

@@ -6,15 +6,22 @@ limits, a watchdog, and the means to kill everything the kernel started.
 - **Account.** When the grader runs as root, the kernel runs as an unprivileged user
   ``trajgen-student<N>`` (created with ``useradd`` when missing). ``N`` is a slot held with a lock
   for the whole grading, so two gradings running at once never share a user: the process limit,
-  the processes killed afterwards and the files cleaned up all go by user. The grader first takes
-  "other" access away from the reference implementation, the grader's package (hidden-case
-  generators included) and, in a source checkout, every entry of the checkout (solutions, git
-  history, built books) except the Python environment the kernel needs. Without root the kernel
-  runs as the grader's own user; the limits, the fresh directory and the process-group kill still
-  apply, the file protection does not.
+  the processes killed afterwards and the files cleaned up all go by user. Without root the
+  kernel runs as the grader's own user; the limits, the fresh directory and the process-group
+  kill still apply, the isolation below does not, and the results say so.
+- **Isolation** (:class:`Isolation`). As root, the kernel starts in a mount namespace and a
+  network namespace of its own (:mod:`.launch`). In the first, the source checkout, the
+  reference implementation and the grader's package are covered by empty folders, with the
+  interpreter's folders and the sandbox's own bound back in: the kernel cannot read the
+  solutions, the hidden-case generators or the git history, and nothing on disk changes. In the
+  second it has a loopback of its own and no other network: it talks to the grader over Unix
+  sockets (jupyter_client's ``ipc`` transport). Where namespaces cannot be made (a container
+  without the capability), the grader takes "other" permissions off those files instead and
+  the results say that the network was not isolated.
 - **Files.** The kernel starts in an empty directory of its own (its ``HOME`` and ``TMPDIR``), a new
   one for every run of the notebook, with a clean environment. The self-check modules it may
-  import are copies in a read-only directory on ``PYTHONPATH``. The grader never reads anything the
+  import are copies in a folder on ``PYTHONPATH`` that only the kernel's account may read and
+  none may change. The grader never reads anything the
   kernel writes; results come back only as JSON text (:mod:`autograder.running.channel`).
 - **Limits** (:class:`Limits`): time per cell and for the whole notebook; memory (``RLIMIT_AS``
   per process, and the total resident size of the sandbox's processes); processes and threads
@@ -22,14 +29,21 @@ limits, a watchdog, and the means to kill everything the kernel started.
   kernel's process group and every process of the sandbox account, and the result names it.
 
 One module each: :mod:`.limits`, :mod:`.processes`, :mod:`.accounts` (who the kernel runs as),
-:mod:`.files` (what it may read), :mod:`.watchdog` and :mod:`.kernel` (set up through the kernel
-manager :class:`SandboxKernelManager`: its launch command is a small wrapper that sets the
-limits, drops to the account and ``exec``\\ s the kernel).
+:mod:`.files` (what it may read), :mod:`.watchdog`, :mod:`.launch` (the launcher in front of the
+kernel: namespaces, limits, dropping to the account, ``exec``) and :mod:`.kernel` (set up through
+the kernel manager :class:`SandboxKernelManager`).
 """
 
 from .accounts import Account, SandboxError, account, give, kill_account
-from .files import lock_private, private_paths, public_modules, write_public_lib
-from .kernel import Sandbox, SandboxKernelManager, find_interpreter, sandbox
+from .files import kernel_view, lock_private, private_paths, public_modules, write_public_lib
+from .kernel import (
+    Isolation,
+    Sandbox,
+    SandboxKernelManager,
+    find_interpreter,
+    isolation,
+    sandbox,
+)
 from .limits import LIMIT_TEXT, Limits
 from .processes import processes
 from .watchdog import Watchdog
@@ -37,6 +51,7 @@ from .watchdog import Watchdog
 __all__ = [
     "LIMIT_TEXT",
     "Account",
+    "Isolation",
     "Limits",
     "Sandbox",
     "SandboxError",
@@ -45,6 +60,8 @@ __all__ = [
     "account",
     "find_interpreter",
     "give",
+    "isolation",
+    "kernel_view",
     "kill_account",
     "lock_private",
     "private_paths",

@@ -1,5 +1,11 @@
-"""What the kernel may read: the reference and the grader are made private, and the self-check's
-modules are copied for the kernel into a directory of its own."""
+"""What the kernel may read: the self-check's modules, copied into a folder of the kernel's own,
+and a view of the file system without the checkout, the reference and the grader.
+
+As root, the kernel runs in a mount namespace of its own (:mod:`.launch`) where the folders of
+:func:`kernel_view` are hidden: nothing on disk changes, not even a mode. Where the grader cannot
+make namespaces (a container without the capability), :func:`lock_private` takes "other"
+permissions off the same files instead, which changes their modes; the results then say so.
+"""
 
 from __future__ import annotations
 
@@ -18,17 +24,42 @@ def _is_checkout(root: Path) -> bool:
     return (root / "pyproject.toml").is_file() or (root / "run_autograder").is_file()
 
 
-def private_paths(keep: list[str]) -> list[Path]:
-    """What the sandbox user must not read.
-
-    The ``trajgen`` and ``autograder`` packages wherever they are installed; in a source
-    checkout (the folder holding this package, with a ``pyproject.toml`` or a
-    ``run_autograder``) every entry of the
-    checkout except those on the way to ``keep`` (the kernel's Python environment).
-    """
+def _reference() -> Path:
     import trajgen
 
-    out = [PACKAGE, Path(trajgen.__file__).resolve().parent]
+    return Path(trajgen.__file__).resolve().parent
+
+
+def kernel_view(keep: list[str]) -> dict:
+    """What the kernel's mount namespace hides, and what it keeps in sight inside that.
+
+    Hidden: the ``autograder`` and ``trajgen`` packages wherever they are installed, the whole
+    source checkout holding this package (the folder with a ``pyproject.toml`` or a
+    ``run_autograder``: solutions, git history, built books), and every folder on the way to a
+    kept one that other users cannot pass through (``/root``, say, when the interpreter lives
+    there). Kept, at their own paths: ``keep`` (the interpreter's folders and the sandbox's
+    own). Returns ``{"hide": [...], "keep": [...]}``, outermost first.
+    """
+    kept = sorted({os.path.realpath(k) for k in keep}, key=lambda p: (p.count("/"), p))
+    hide = {str(PACKAGE), str(_reference())}
+    if _is_checkout(PACKAGE.parent):
+        hide.add(str(PACKAGE.parent))
+    for k in kept:
+        for folder in Path(k).parents:
+            with contextlib.suppress(OSError):
+                if not os.stat(folder).st_mode & stat.S_IXOTH:
+                    hide.add(str(folder))
+    return {"hide": sorted(hide, key=lambda p: (p.count("/"), p)), "keep": kept}
+
+
+# --- Where namespaces cannot be made: modes -----------------------------------------------------
+
+
+def private_paths(keep: list[str]) -> list[Path]:
+    """What :func:`lock_private` takes "other" permissions off: the ``trajgen`` and
+    ``autograder`` packages wherever they are installed; in a source checkout every entry of
+    the checkout except those on the way to ``keep`` (the kernel's Python environment)."""
+    out = [PACKAGE, _reference()]
     root = PACKAGE.parent
     if _is_checkout(root):
         needed = [Path(os.path.realpath(k)) for k in keep]
@@ -40,7 +71,9 @@ def private_paths(keep: list[str]) -> list[Path]:
 
 def lock_private(keep: list[str]) -> list[Path]:
     """Take every "other" permission off :func:`private_paths`; the checkout itself keeps only
-    "other" execute when the environment lies inside it. Returns the paths changed."""
+    "other" execute when the environment lies inside it. Returns the paths changed.
+
+    Only for a grader that cannot make namespaces: the modes stay changed."""
     changed = []
     targets = [(p, 0) for p in private_paths(keep)]
     root = PACKAGE.parent
@@ -120,9 +153,14 @@ def public_modules() -> list[str]:
     return list(kernel_sources())
 
 
-def write_public_lib(dest: Path) -> None:
+def write_public_lib(dest: Path, group: int | None = None) -> None:
     """Copy :func:`kernel_sources` and the package's data (nothing named secret, private or
-    hidden) to ``dest/autograder``, readable by all."""
+    hidden) to ``dest/autograder``.
+
+    With ``group`` (the sandbox account's), the copy belongs to the grader and that group and
+    is readable by it alone: private to the kernel, which cannot change it for the notebook's
+    next run. Without, it is readable by all.
+    """
     pkg = dest / "autograder"
     for rel, source in kernel_sources().items():
         target = pkg / rel
@@ -134,7 +172,11 @@ def write_public_lib(dest: Path) -> None:
             if f.is_file() and not any(w in f.name for w in ("secret", "private", "hidden")):
                 (pkg / "data").mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(f, pkg / "data" / f.name)
+    modes = (0o755, 0o644) if group is None else (0o750, 0o640)
     for dirpath, _, filenames in os.walk(dest):
-        os.chmod(dirpath, 0o755)
-        for name in filenames:
-            os.chmod(os.path.join(dirpath, name), 0o644)
+        for path, mode in [(dirpath, modes[0])] + [
+            (os.path.join(dirpath, n), modes[1]) for n in filenames
+        ]:
+            if group is not None:
+                os.chown(path, os.getuid(), group)
+            os.chmod(path, mode)

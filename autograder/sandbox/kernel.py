@@ -1,5 +1,5 @@
-"""Starting the kernel inside the sandbox: the interpreter the account can run, a wrapper that
-sets the limits and drops privileges, and the :class:`Sandbox` of one grading."""
+"""Starting the kernel inside the sandbox: how isolated it can be here, the interpreter the
+account can run, the launcher's command, and the :class:`Sandbox` of one grading."""
 
 from __future__ import annotations
 
@@ -18,17 +18,84 @@ from pathlib import Path
 from jupyter_client.manager import AsyncKernelManager
 
 from .accounts import Account, SandboxError, _belongs, account, clean_shared_tmp, give, kill_account
-from .files import lock_private, write_public_lib
+from .files import kernel_view, lock_private, write_public_lib
 from .limits import Limits
 from .processes import _become_subreaper, processes
 
 
 @dataclass(frozen=True)
+class Isolation:
+    """How far the kernel is kept from the network and from the grader's files.
+
+    ``files`` is ``"namespace"`` (a mount namespace hides them; nothing on disk changes),
+    ``"modes"`` ("other" permissions taken off them: the grader could not make namespaces) or
+    ``"none"`` (the kernel runs as the grader's own user). ``network`` is whether the kernel has
+    a network namespace of its own (a loopback and nothing else). ``why``: why not.
+    """
+
+    network: bool
+    files: str
+    why: str = ""
+
+    def note(self) -> str:
+        """What a report says about it ("" when the kernel was isolated)."""
+        if self.network:
+            return ""
+        if self.files == "modes":
+            return (
+                "the network was not isolated: the student's kernel could reach it (the grader "
+                f"could not give the kernel namespaces of its own: {self.why}); the grader's "
+                "files were kept from it by taking other users' permissions off them"
+            )
+        return (
+            "the network was not isolated: the student's kernel could reach it, and it ran as "
+            f"the grader's own user, who can read the grader's files ({self.why})"
+        )
+
+    def to_json(self) -> dict:
+        return {"network": self.network, "files": self.files, "note": self.note()}
+
+
+NOT_ROOT = Isolation(False, "none", "the grader did not run as root")
+LAUNCHER = Path(__file__).with_name("launch.py")
+_ISOLATION: list[Isolation] = []
+
+
+def launcher_argv(config: dict) -> list[str]:
+    """The command of :mod:`.launch` with ``config``, to be followed by the kernel's."""
+    return [sys.executable, "-I", "-S", str(LAUNCHER), json.dumps(config)]
+
+
+def isolation(acct: Account) -> Isolation:
+    """The isolation the kernel gets when it runs as ``acct``: none as the grader's own user;
+    as a separate account, namespaces when the grader can make them here (probed once per
+    process), else modes."""
+    if not acct.separate:
+        return NOT_ROOT
+    if not _ISOLATION:
+        with tempfile.TemporaryDirectory(prefix="autograder-probe-") as tmp:
+            config = {"rlimits": [], "uid": None, "gid": None, "cwd": "/"}
+            config["view"] = {"hide": [tmp], "keep": []}
+            try:
+                proc = subprocess.run(
+                    launcher_argv(config), capture_output=True, text=True, timeout=30
+                )
+                why = (proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"])[-1]
+            except (OSError, subprocess.TimeoutExpired) as exc:
+                proc, why = None, str(exc)
+        ok = proc is not None and proc.returncode == 0
+        _ISOLATION.append(Isolation(True, "namespace") if ok else Isolation(False, "modes", why))
+    return _ISOLATION[0]
+
+
+@dataclass(frozen=True)
 class Interpreter:
-    """How to start Python as the account: ``argv`` and the extra ``PYTHONPATH`` it needs."""
+    """How to start Python as the account: ``argv``, the extra ``PYTHONPATH`` it needs, and
+    the folders it must see (kept in the kernel's view)."""
 
     argv: tuple[str, ...]
     path: tuple[str, ...] = ()
+    needs: tuple[str, ...] = ()
 
 
 def _site_dirs() -> list[str]:
@@ -36,19 +103,16 @@ def _site_dirs() -> list[str]:
     return list(dict.fromkeys([paths["purelib"], paths["platlib"]]))
 
 
-_INTERPRETER: dict[bool, Interpreter] = {}
+_INTERPRETER: dict[tuple, Interpreter] = {}
 
 
-def find_interpreter(acct: Account, sandbox_root: Path) -> Interpreter:
-    """A Python the account can execute that imports ipykernel and numpy (cached per process).
-
-    The grader's own interpreter comes first. A root-only interpreter (say under ``/root``)
-    cannot be executed by the sandbox user; then a system Python of the same version is used
-    with the grader's site-packages on ``PYTHONPATH`` (``-S``: without the system's own).
-    """
-    if acct.separate in _INTERPRETER:
-        return _INTERPRETER[acct.separate]
-    candidates = [Interpreter((sys.executable, "-s"))]
+def _candidates(acct: Account) -> list[Interpreter]:
+    """The grader's own interpreter first; then, for another account that cannot run it
+    (under ``/root`` without namespaces to show it), a system Python of the same version with
+    the grader's site-packages on ``PYTHONPATH`` (``-S``: without the system's own)."""
+    prefixes = [sys.prefix, sys.exec_prefix, sys.base_prefix, sys.base_exec_prefix]
+    own = os.path.dirname(os.path.realpath(sys.executable))
+    out = [Interpreter((sys.executable, "-s"), needs=tuple(dict.fromkeys([*prefixes, own])))]
     if acct.separate:
         version = "{}.{}".format(*sys.version_info[:2])
         seen = {os.path.realpath(sys.executable)}
@@ -58,9 +122,26 @@ def find_interpreter(acct: Account, sandbox_root: Path) -> Interpreter:
                 real = os.path.realpath(exe)
                 if os.path.isfile(real) and real not in seen:
                     seen.add(real)
-                    candidates.append(Interpreter((exe, "-S", "-s"), tuple(_site_dirs())))
+                    site = tuple(_site_dirs())
+                    out.append(Interpreter((exe, "-S", "-s"), site, needs=site))
+    return out
+
+
+def view_of(interpreter: Interpreter, sandbox_root: Path, iso: Isolation) -> dict | None:
+    """The kernel's view of the file system (:func:`.files.kernel_view`), or None."""
+    if iso.files != "namespace":
+        return None
+    return kernel_view([*interpreter.needs, str(sandbox_root)])
+
+
+def find_interpreter(acct: Account, sandbox_root: Path, iso: Isolation = NOT_ROOT) -> Interpreter:
+    """A Python the account can execute, in its view, that imports ipykernel and numpy (cached
+    per process)."""
+    key = (acct.separate, iso.files)
+    if key in _INTERPRETER:
+        return _INTERPRETER[key]
     tried = []
-    for cand in candidates:
+    for cand in _candidates(acct):
         code = "import sys, ipykernel_launcher, numpy; print('%d.%d' % sys.version_info[:2])"
         probe_dir = sandbox_root / "probe"
         probe_dir.mkdir(exist_ok=True)
@@ -68,16 +149,21 @@ def find_interpreter(acct: Account, sandbox_root: Path) -> Interpreter:
         env = {"PATH": "/usr/bin:/bin", "HOME": str(probe_dir)}
         if cand.path:
             env["PYTHONPATH"] = os.pathsep.join(cand.path)
-        cmd = wrapper_argv({"rlimits": [], "uid": acct.uid, "gid": acct.gid, "cwd": str(probe_dir)})
+        config = {"rlimits": [], "uid": acct.uid, "gid": acct.gid, "cwd": str(probe_dir)}
+        config["view"] = view_of(cand, sandbox_root, iso)
         try:
             proc = subprocess.run(
-                [*cmd, *cand.argv, "-c", code], env=env, capture_output=True, text=True, timeout=60
+                [*launcher_argv(config), *cand.argv, "-c", code],
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=60,
             )
         except (OSError, subprocess.TimeoutExpired) as exc:
             tried.append(f"{cand.argv[0]}: {exc}")
             continue
         if proc.returncode == 0 and proc.stdout.strip() == "{}.{}".format(*sys.version_info[:2]):
-            _INTERPRETER[acct.separate] = cand
+            _INTERPRETER[key] = cand
             return cand
         tail = (proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"])[-1]
         tried.append(f"{cand.argv[0]}: {tail}")
@@ -88,40 +174,12 @@ def find_interpreter(acct: Account, sandbox_root: Path) -> Interpreter:
     )
 
 
-# --- Launching -------------------------------------------------------------------------------
-
-#: Runs as the grader's user: set the limits, drop to the account, exec the kernel.
-_WRAPPER = """\
-import json, os, resource, sys
-cfg = json.loads(sys.argv[1])
-for name, value in cfg["rlimits"]:
-    resource.setrlimit(getattr(resource, name), (value, value))
-if cfg["uid"] is not None:
-    os.setgroups([])
-    os.setgid(cfg["gid"])
-    os.setuid(cfg["uid"])
-try:
-    import ctypes
-    ctypes.CDLL(None).prctl(38, 1, 0, 0, 0)  # PR_SET_NO_NEW_PRIVS: no setuid programs
-except Exception:
-    pass
-os.umask(0o077)
-os.chdir(cfg["cwd"])
-if len(sys.argv) > 2:
-    os.execv(sys.argv[2], sys.argv[2:])
-"""
-
-
-def wrapper_argv(config: dict) -> list[str]:
-    return [sys.executable, "-S", "-E", "-c", _WRAPPER, json.dumps(config)]
-
-
 def _tasks_of_uid(uid: int) -> int:
     return sum(p.threads for p in processes() if p.uid == uid)
 
 
 class SandboxKernelManager(AsyncKernelManager):
-    """A kernel manager whose kernel is started by :class:`Sandbox`'s wrapper."""
+    """A kernel manager whose kernel is started by :class:`Sandbox`'s launcher."""
 
     sandbox: Sandbox | None = None
 
@@ -140,13 +198,15 @@ class Sandbox:
 
     def __init__(self, limits: Limits, acct: Account, root: Path):
         self.limits, self.account, self.root = limits, acct, root
+        self.isolation = isolation(acct)
         os.chmod(root, 0o711)
         self.lib = root / "lib"
-        write_public_lib(self.lib)
-        self.interpreter = find_interpreter(acct, root)
+        write_public_lib(self.lib, acct.gid if acct.separate else None)
+        self.interpreter = find_interpreter(acct, root, self.isolation)
+        self.view = view_of(self.interpreter, root, self.isolation)
         self.changed = (
             lock_private([*_site_dirs(), sys.prefix, *self.interpreter.path])
-            if acct.separate
+            if self.isolation.files == "modes"
             else []
         )
         self.conn = root / "conn"
@@ -210,15 +270,19 @@ class Sandbox:
             "uid": self.account.uid,
             "gid": self.account.gid,
             "cwd": str(self.work),
+            "view": self.view,
         }
         kernel = [*self.interpreter.argv, "-m", "ipykernel_launcher", "-f", connection_file]
-        return [*wrapper_argv(config), *kernel, *extra]
+        return [*launcher_argv(config), *kernel, *extra]
 
     def kernel_manager(self) -> SandboxKernelManager:
+        """A kernel manager whose channels are Unix sockets in the sandbox's ``conn`` folder:
+        a kernel in a network namespace of its own cannot reach the grader over TCP."""
         _become_subreaper()
-        km = SandboxKernelManager(kernel_name="python3")
+        km = SandboxKernelManager(kernel_name="python3", transport="ipc")
         km.sandbox = self
         km.connection_file = str(self.conn / f"kernel{self.runs}.json")
+        km.ip = str(self.conn / f"kernel{self.runs}-ipc")
         return km
 
     def kill(self, pgid: int | None) -> None:
