@@ -1,12 +1,14 @@
 """Command line: ``python -m autograder generate``, ``python -m autograder grade NOTEBOOK``,
-``python -m autograder grade-all DIR --csv grades.csv [--jobs N]`` and
+``python -m autograder grade-all DIR --csv grades.csv [--jobs N] [--report class.html]
+[--gradebook canvas|moodle]``, ``python -m autograder report DIR --html class.html`` and
 ``python -m autograder gradescope --out build/gradescope.zip``.
 
 Exit status of ``grade``: 0 whenever grading completed, whatever the score (a broken, empty or
 wrong notebook is a graded result); 2 when the grader could not grade (unreadable path, no way to
 tell the exercise, no kernel), with the reason on stderr. ``grade-all`` exits 0 when every
 submission got a row (whatever happened to it), 2 when DIR is not a folder, 130 when
-interrupted (finished results are kept; run it again to go on). ``generate --check`` exits 1 when
+interrupted (finished results are kept; run it again to go on). ``report`` exits 2 when DIR is
+not a folder or nothing was asked of it. ``generate --check`` exits 1 when
 the committed files differ from what the generator writes.
 """
 
@@ -18,6 +20,7 @@ import sys
 from pathlib import Path
 
 from .authoring.generate import DATA, EXERCISES_DIR, SOLUTIONS, GenerateError, generate
+from .reporting.gradebook import FORMATS
 from .reporting.report import gradescope, not_graded, terminal
 from .running.grade import FORBIDDEN_IMPORTS, CannotGrade, Limits, grade_file
 from .running.students import read_roster
@@ -82,6 +85,15 @@ def _parser() -> argparse.ArgumentParser:
         help="the class's STUDENT_IDs, one per line: flag answers that fit another one's numbers",
     )
     _limit_args(a)
+    _output_args(a)
+
+    c = sub.add_parser(
+        "report",
+        help="the class report (and CSV, gradebook) from the results.json beside each notebook",
+    )
+    c.add_argument("dir", type=Path, metavar="DIR")
+    c.add_argument("--csv", type=Path, metavar="GRADES_CSV", help="also write the CSV gradebook")
+    _output_args(c)
 
     z = sub.add_parser("gradescope", help="build the Gradescope autograder zip")
     z.add_argument("--out", type=Path, default=Path("build/gradescope.zip"), metavar="ZIP")
@@ -98,6 +110,30 @@ def _parser() -> argparse.ArgumentParser:
     )
     _limit_args(z)
     return p
+
+
+def _output_args(p: argparse.ArgumentParser) -> None:
+    """The class report and the gradebook export."""
+    p.add_argument(
+        "--report",
+        "--html",
+        dest="html",
+        type=Path,
+        metavar="HTML",
+        help="write the class report, one self-contained page (histograms, named mistakes, "
+        "integrity flags, the slowest, every submission)",
+    )
+    p.add_argument(
+        "--gradebook",
+        choices=FORMATS,
+        help="also write the CSV that this gradebook imports (one row per student)",
+    )
+    p.add_argument(
+        "--gradebook-csv",
+        type=Path,
+        metavar="FILE",
+        help="where the gradebook goes (default: gradebook-FORMAT.csv beside the CSV or report)",
+    )
 
 
 def _limit_args(p: argparse.ArgumentParser) -> None:
@@ -229,6 +265,53 @@ def _grade_all(args) -> int:
         counts[row["status"]] = counts.get(row["status"], 0) + 1
     summary = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
     print(f"{len(rows)} submissions ({summary}); gradebook: {args.csv}")
+    _write_outputs(args, "grade-all", beside=args.csv)
+    return 0
+
+
+def _write_outputs(args, command: str, beside: Path | None) -> None:
+    """The class report and the gradebook export asked for, from the results beside the
+    submissions."""
+    from .reporting.batch import entries
+    from .reporting.class_report import write_report
+    from .reporting.gradebook import write_gradebook
+
+    if not (args.html or args.gradebook):
+        return
+    es = entries(args.dir)
+    if args.html:
+        print(f"class report: {write_report(args.dir, args.html, es)}")
+    if args.gradebook:
+        base = beside or args.html
+        folder = base.parent if base else Path(".")
+        out = args.gradebook_csv or folder / f"gradebook-{args.gradebook}.csv"
+        left_out = write_gradebook(out, args.gradebook, es)
+        print(f"{args.gradebook} gradebook: {out}")
+        for text in left_out:
+            print(f"{command}: not in the gradebook: {text}", file=sys.stderr)
+
+
+def _report(args) -> int:
+    from .reporting.batch import entries, write_csv
+
+    if not args.dir.is_dir():
+        print(f"report: `DIR` must be a folder; got {str(args.dir)!r}", file=sys.stderr)
+        return 2
+    if not (args.html or args.csv or args.gradebook):
+        print("report: nothing to write; give --html, --csv or --gradebook", file=sys.stderr)
+        return 2
+    es = entries(args.dir)
+    missing = [e.label for e in es if e.row is None]
+    if args.csv:
+        write_csv(args.csv, [e.row for e in es if e.row is not None])
+        print(f"gradebook: {args.csv}")
+    _write_outputs(args, "report", beside=args.csv)
+    if missing:
+        print(
+            f"report: {len(missing)} of {len(es)} submissions have no results yet (run "
+            f"grade-all): {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -252,6 +335,7 @@ def main(argv=None) -> int:
         "generate": _generate,
         "grade": _grade,
         "grade-all": _grade_all,
+        "report": _report,
         "gradescope": _gradescope,
     }
     return commands[args.command](args)

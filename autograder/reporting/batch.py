@@ -180,6 +180,7 @@ def _annotate(data: dict, sub: Submission, key: str, status: str, message: str, 
         "flags": _flags(extra),
         "message": message,
         "seconds": round(seconds, 2),
+        "isolation": sandbox.isolation(os.geteuid() == 0).to_json(),
     }
     return data
 
@@ -191,16 +192,21 @@ def write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
+def pictures_folder(results: Path, single: bool) -> Path:
+    """Where the feedback pictures of a submission go: beside its results.json, in a folder of
+    their own when its folder holds several notebooks (``single`` False)."""
+    return results.parent if single else results.parent / f"{results.stem}.pictures"
+
+
 def _grade_kwargs(options: Options, results: Path, single: bool) -> dict:
-    """``grade_file``'s arguments; the feedback pictures go beside results.json (in a folder
-    of their own when the folder holds several notebooks)."""
+    """``grade_file``'s arguments."""
     return {
         "exercise": options.exercise,
         "limits": options.limits,
         "seed": options.seed,
         "forbidden_imports": options.forbidden_imports,
         "roster": list(options.roster) if options.roster is not None else None,
-        "pictures": results.parent if single else results.parent / f"{results.stem}.pictures",
+        "pictures": pictures_folder(results, single),
     }
 
 
@@ -382,7 +388,7 @@ def _warm_up() -> None:
     with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
         os.chmod(tmp, 0o711)
         try:
-            sandbox.find_interpreter(acct, Path(tmp), sandbox.isolation(acct))
+            sandbox.find_interpreter(acct, Path(tmp), sandbox.isolation(acct.separate))
         except sandbox.SandboxError:
             pass  # each grading reports it
 
@@ -415,13 +421,51 @@ def _row(root: Path, sub: Submission, data: dict) -> dict:
     }
 
 
-def _qid_key(qid: str):
+def qid_key(qid: str):
+    """Sort key of question ids: "1.10" after "1.9"."""
     return tuple(int(p) if p.isdigit() else p for p in qid.split("."))
+
+
+@dataclass
+class Entry:
+    """A submission, what its results.json says (``data``; None: not graded yet) and its row
+    of the CSV gradebook (``row``)."""
+
+    sub: Submission
+    label: str
+    data: dict | None
+    row: dict | None
+
+    @property
+    def extra(self) -> dict:
+        return (self.data or {}).get("extra_data", {})
+
+    @property
+    def isolation(self) -> dict:
+        return self.extra.get("batch", {}).get("isolation", {})
+
+    def picture(self, qid: str) -> Path | None:
+        """The feedback picture of question ``qid``, if it was drawn and is there."""
+        if qid not in self.extra.get("pictures", {}):
+            return None
+        single = self.sub.results.name == "results.json"
+        path = pictures_folder(self.sub.results, single) / f"feedback-{qid}.png"
+        return path if path.is_file() else None
+
+
+def entries(root: Path) -> list[Entry]:
+    """The submissions below ``root`` with the results already beside them (none are graded)."""
+    root = Path(root)
+    out = []
+    for sub in discover(root):
+        data = _read(sub.results)
+        out.append(Entry(sub, _label(root, sub), data, _row(root, sub, data) if data else None))
+    return out
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
     """The gradebook: one row per submission, one column per question seen in the batch."""
-    qids = sorted({q for r in rows for q in r["questions"]}, key=_qid_key)
+    qids = sorted({q for r in rows for q in r["questions"]}, key=qid_key)
     head = ["submission", "exercise", "status", "total", "max_score", *qids]
     head += ["limits", "flags", "seconds", "message"]
     path = Path(path)

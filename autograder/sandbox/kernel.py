@@ -66,11 +66,11 @@ def launcher_argv(config: dict) -> list[str]:
     return [sys.executable, "-I", "-S", str(LAUNCHER), json.dumps(config)]
 
 
-def isolation(acct: Account) -> Isolation:
-    """The isolation the kernel gets when it runs as ``acct``: none as the grader's own user;
-    as a separate account, namespaces when the grader can make them here (probed once per
-    process), else modes."""
-    if not acct.separate:
+def isolation(separate: bool) -> Isolation:
+    """The isolation the kernel gets: none when it runs as the grader's own user; as a
+    ``separate`` account (the grader is root), namespaces when the grader can make them here
+    (probed once per process), else modes."""
+    if not separate:
         return NOT_ROOT
     if not _ISOLATION:
         with tempfile.TemporaryDirectory(prefix="autograder-probe-") as tmp:
@@ -198,7 +198,7 @@ class Sandbox:
 
     def __init__(self, limits: Limits, acct: Account, root: Path):
         self.limits, self.account, self.root = limits, acct, root
-        self.isolation = isolation(acct)
+        self.isolation = isolation(acct.separate)
         os.chmod(root, 0o711)
         self.lib = root / "lib"
         write_public_lib(self.lib, acct.gid if acct.separate else None)
