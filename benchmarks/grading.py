@@ -1,20 +1,25 @@
-"""Grading cost: one notebook graded against merely executing it (the floor), and a batch of 40
-submissions on two workers against one."""
+"""Grading cost: one notebook graded against merely executing it (the floor), what the kernel's
+namespaces add to one grading as root, and a batch of 40 submissions on two workers against one."""
 
 from __future__ import annotations
 
+import contextlib
+import os
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from unittest import mock
 
 import nbclient
 import nbformat
 import numpy as np
 
+from autograder import sandbox
 from autograder.running.grade import grade_file
+from autograder.sandbox import kernel as sandbox_kernel
 
 ROOT = Path(__file__).resolve().parents[1]
 SOLUTIONS = sorted((ROOT / "solutions").glob("ex*.ipynb"))
@@ -62,8 +67,62 @@ def _batch(folder: Path, jobs: int) -> float:
     return time.perf_counter() - t0
 
 
+@contextlib.contextmanager
+def _not_root():
+    """The grader acting as an ordinary user: the kernel runs as the grader, without namespaces,
+    with the same interpreter (as root, the sandbox user cannot run one under /root without
+    its view)."""
+    with mock.patch.object(sandbox.accounts.os, "geteuid", return_value=1000):
+        yield
+
+
+def _launch_seconds(view, repeat: int = 20) -> float:
+    """Median time of the launcher starting ``/bin/true``, with ``view`` or without (None)."""
+    config = {"rlimits": [], "uid": None, "gid": None, "cwd": "/", "view": view}
+    argv = [*sandbox_kernel.launcher_argv(config), "/bin/true"]
+    return _median_time(lambda: subprocess.run(argv, check=True), repeat)
+
+
+def namespace_row(repeat: int = 5) -> dict:
+    """One grading as root with the kernel in its own mount and network namespaces, against the
+    same grading with the kernel outside them, interleaved."""
+    what = "grade ex1_cubic.ipynb as root, the kernel in its own mount and network namespaces"
+    path = ROOT / "solutions" / "ex1_cubic.ipynb"
+    if os.geteuid() != 0 or not sandbox.isolation(True).network:
+        return {
+            "group": "grading",
+            "what": what,
+            "value": "not measured (needs a root grader that can make namespaces)",
+            "baseline": "",
+            "ratio": None,
+            "target": "<= 1.05x the same grading without them",
+            "met": None,
+        }
+    grade_file(path)  # the interpreters found and the isolation probed, for both
+    with _not_root():
+        grade_file(path)
+    inside, outside = [], []
+    for _ in range(repeat):
+        inside.append(_median_time(lambda: grade_file(path), 1))
+        with _not_root():
+            outside.append(_median_time(lambda: grade_file(path), 1))
+    a, b = float(np.median(inside)), float(np.median(outside))
+    with tempfile.TemporaryDirectory() as tmp:  # the view of a kernel of this interpreter
+        launch = _launch_seconds(sandbox.kernel_view([sys.prefix, sys.base_prefix, tmp]))
+        launch -= _launch_seconds(None)
+    return {
+        "group": "grading",
+        "what": what,
+        "value": f"{a:.2f} s (the launcher's part: {launch * 1000:+.0f} ms per kernel start)",
+        "baseline": f"same grading, the kernel without namespaces (as the grader): {b:.2f} s",
+        "ratio": b / a,
+        "target": "<= 1.05x the same grading without them (speed-up >= 0.95)",
+        "met": a <= 1.05 * b,
+    }
+
+
 def run() -> list[dict]:
-    rows = []
+    rows = [namespace_row()]
     for path in SOLUTIONS:
         floor = _median_time(lambda p=path: _execute(p))
         graded = _median_time(lambda p=path: grade_file(p))

@@ -223,18 +223,39 @@ def test_report_re_renders_the_same_page_from_the_results_beside_the_submissions
     assert drawn.sub("", again.read_text()) == drawn.sub("", report_html.read_text())
 
 
+def _edited(folder: Path, dest: Path, student: str, edit) -> Path:
+    """A copy of the graded class with ``edit(extra_data)`` applied to one results.json."""
+    copy = shutil.copytree(folder, dest)
+    results = copy / student / "results.json"
+    data = json.loads(results.read_text())
+    edit(data["extra_data"])
+    results.write_text(json.dumps(data))
+    return copy
+
+
 def test_without_isolation_the_report_says_so(klass, tmp_path):
     _, folder, _, _, _ = klass
-    copy = shutil.copytree(folder, tmp_path / "class")
-    results = copy / "bob" / "results.json"
-    data = json.loads(results.read_text())
     note = "the network was not isolated: the student's kernel could reach it"
-    data["extra_data"]["batch"]["isolation"] = {"network": False, "files": "none", "note": note}
-    results.write_text(json.dumps(data))
+    isolation = {"network": False, "files": "none", "note": note}
+    copy = _edited(
+        folder, tmp_path / "class", "bob", lambda x: x["batch"].update(isolation=isolation)
+    )
     out = html.unescape(class_report.write_report(copy, tmp_path / "class.html").read_text())
     assert f"for 1 of {len(entries(copy))} submissions {note}" in out
     clean = class_report.write_report(folder, tmp_path / "clean.html").read_text()
     assert "not isolated" not in clean
+
+
+def test_a_use_of_the_grader_tied_to_no_question_is_listed_as_such(klass, tmp_path):
+    _, folder, _, _, _ = klass
+
+    def untie(extra):
+        for f in extra["forbidden_imports"]:
+            f["questions"] = None  # what the scan gives a use it cannot tie to a question
+
+    copy = _edited(folder, tmp_path / "class", "dave", untie)
+    out = class_report.write_report(copy, tmp_path / "class.html").read_text()
+    assert out.count("the reference implementation (not tied to one question)") == 2
 
 
 def test_the_canvas_gradebook_has_its_columns_one_row_per_student_and_the_csvs_scores(klass):

@@ -102,8 +102,9 @@ def test_run_autograder_grades_the_submission_into_results_json(zip_path, tmp_pa
     assert [t["number"] for t in data["tests"] if t["status"] == "failed"] == ["3.3.1"]
     assert data["extra_data"]["exercise"] == "ex3"
     assert "3.3  stretching the homework trajectory" in proc.stdout  # the instructor's log
-    if os.geteuid() == 0:  # the student's kernel could not read the grader's source
-        assert stat.S_IMODE((root / "source").stat().st_mode) & 0o007 == 0
+    if os.geteuid() == 0:  # the kernel was isolated by its own view, not by changed modes
+        assert "not isolated" not in data["output"]
+        assert stat.S_IMODE((root / "source").stat().st_mode) == 0o755
 
 
 def test_a_crashing_submission_still_gets_a_results_json(zip_path, tmp_path):

@@ -49,6 +49,10 @@ def _img(png: bytes, alt: str, cls: str = "") -> str:
     return f'<img{extra} alt="{_esc(alt)}" src="{_data_url(png)}">'
 
 
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}{'s' * (n != 1)}"
+
+
 def _pts(x) -> str:
     return f"{float(x):.2f}"
 
@@ -161,10 +165,10 @@ def _summary(exercises: list[_Exercise], es: list[Entry], page: Path) -> str:
         note = open_net[0].isolation.get("note", "")
         warning = (
             f'<p class="warn" id="not-isolated"><strong>Not isolated:</strong> for '
-            f"{len(open_net)} of {len(es)} submissions {_esc(note)}.</p>"
+            f"{len(open_net)} of {_count(len(es), 'submission')} {_esc(note)}.</p>"
         )
     return (
-        f'<section id="summary"><h2>Summary</h2>{warning}<p>{len(es)} submissions: '
+        f'<section id="summary"><h2>Summary</h2>{warning}<p>{_count(len(es), "submission")}: '
         f"{_esc(counts)}.</p>{table}</section>"
     )
 
@@ -227,6 +231,7 @@ def _mistakes(scored: list[Entry]) -> str:
                 f"The feedback picture of {example[0].label}, question {example[1]}: {short}",
                 "ex",
             )
+            + f'<br><span class="muted">{_esc(example[0].label)}, question {example[1]}</span>'
             if example
             else '<span class="muted">no picture for this question</span>'
         )
@@ -257,8 +262,9 @@ def _integrity(es: list[Entry]) -> str:
     for e in es:
         x = e.extra
         for f in x.get("forbidden_imports", []):
-            serves = ", ".join(f.get("questions", [])) or "no one question"
-            found["reference"].append((e, f"{f.get('text', f.get('module'))} (serves {serves})"))
+            qids = f.get("questions") or []  # None: it cannot be tied to one question
+            serves = f"serves {', '.join(qids)}" if qids else "not tied to one question"
+            found["reference"].append((e, f"{f.get('text', f.get('module'))} ({serves})"))
         found["tampering"] += [(e, t) for t in x.get("integrity", [])]
         found["numbers"] += [(e, t) for t in x.get("flags", [])]
         for lim in x.get("limits", []):
@@ -269,7 +275,7 @@ def _integrity(es: list[Entry]) -> str:
     for kind, title in kinds.items():
         items = found[kind]
         subs = len({e.label for e, _ in items})
-        parts.append(f'<h3 id="flags-{kind}">{_esc(title)}: {subs} submissions</h3>')
+        parts.append(f'<h3 id="flags-{kind}">{_esc(title)}: {_count(subs, "submission")}</h3>')
         if items:
             parts.append(
                 '<table class="flags">'
@@ -295,6 +301,20 @@ def _slowest(es: list[Entry]) -> str:
     )
 
 
+def _points(exercise: str) -> dict[str, float]:
+    from ..exercises import EXERCISES
+
+    ex = EXERCISES.get(exercise)
+    return {q.qid: float(q.points) for q in ex.questions} if ex else {}
+
+
+def _grade_class(score: float, points: float | None) -> str:
+    """full, part or zero: the colour of a question's score in the table."""
+    if not points:
+        return ""
+    return "full" if score >= points - 1e-9 else ("part" if score > 0 else "zero")
+
+
 def _students(es: list[Entry], page: Path) -> str:
     qids = sorted({q for e in es if e.row for q in e.row["questions"]}, key=qid_key)
     head = "".join(f"<th>{_esc(q)}</th>" for q in qids)
@@ -308,9 +328,11 @@ def _students(es: list[Entry], page: Path) -> str:
                 "not graded yet: no results.json</td></tr>"
             )
             continue
+        of = f"{float(r['max_score']):g}" if r["max_score"] != "" else ""
+        points = _points(r["exercise"])
         scores = "".join(
-            f'<td class="n" data-qid="{_esc(q)}" data-value="{r["questions"][q]}">'
-            f"{_pts(r['questions'][q])}</td>"
+            f'<td class="n {_grade_class(r["questions"][q], points.get(q))}" data-qid="{_esc(q)}"'
+            f' data-value="{r["questions"][q]}">{_pts(r["questions"][q])}</td>'
             if q in r["questions"]
             else "<td></td>"
             for q in qids
@@ -324,7 +346,7 @@ def _students(es: list[Entry], page: Path) -> str:
         flags += len(e.extra.get("flags", []))
         marks = []
         if flags:
-            marks.append(f"{flags} flag{'s' * (flags > 1)}")
+            marks.append(_count(flags, "flag"))
         if r["limits"]:
             marks.append("limit")
         rows.append(
@@ -332,7 +354,7 @@ def _students(es: list[Entry], page: Path) -> str:
             f"<td>{_esc(e.label)}</td><td>{_esc(e.extra.get('student_id') or '')}</td>"
             f"<td>{_esc(r['exercise'])}</td><td>{_esc(r['status'])}</td>"
             f'<td class="n total" data-value="{r["total"]}">{_pts(r["total"])}</td>'
-            f'<td class="n">{float(r["max_score"] or 0):g}</td>{scores}'
+            f'<td class="n">{of}</td>{scores}'
             f'<td class="warn-text">{_esc(", ".join(marks))}</td>'
             f"<td>{_link(e.sub.results, page, 'results.json')}"
             f"{' &middot; pictures ' + ' '.join(pictures) if pictures else ''}</td></tr>"
@@ -358,10 +380,10 @@ td.n { text-align: right; font-variant-numeric: tabular-nums; }
 img.wide { max-width: 100%; display: block; margin: 0.5em 0; }
 img.ex { width: 520px; max-width: 100%; }
 .muted { color: #777; }
-.who a { margin-right: 0.4em; }
 .warn { background: #fff3cd; border: 1px solid #e0c36a; padding: 0.5em 0.8em; }
 .warn-text { color: #9a3412; }
 #students-table td, #students-table th { font-size: 12.5px; }
+td.full { background: #eef7ee; } td.part { background: #fff6e0; } td.zero { background: #fdecec; }
 """
 
 
