@@ -44,6 +44,17 @@ LESSONS_NUMBERS = Mutant(
 )
 
 
+def cli(*args, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
+    """``python -m autograder ARGS``."""
+    return subprocess.run(
+        [sys.executable, "-m", "autograder", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=timeout,
+    )
+
+
 def _place(built: Path, dest: Path) -> None:
     dest.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(built, dest)
@@ -67,9 +78,8 @@ def klass(tmp_path_factory):
     (folder / "hank").mkdir()
     (folder / "hank" / "answers.py").write_text("a_hand = [1, -1, 2.5, -0.5]\n")
     report_html, grades = top / "class.html", top / "grades.csv"
-    cmd = [sys.executable, "-m", "autograder", "grade-all", str(folder), "--csv", str(grades)]
-    cmd += ["--jobs", "2", "--report", str(report_html), "--gradebook", "canvas", *ARGS]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900, cwd=top)
+    args = ["grade-all", folder, "--csv", grades, "--jobs", "2", "--report", report_html]
+    proc = cli(*args, "--gradebook", "canvas", *ARGS, cwd=top, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return top, folder, report_html, grades, proc
 
@@ -212,12 +222,7 @@ def test_the_page_is_self_contained_and_its_links_reach_the_results(klass, page)
 def test_report_re_renders_the_same_page_from_the_results_beside_the_submissions(klass):
     top, folder, report_html, _, _ = klass
     again = top / "again.html"
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "report", str(folder), "--html", str(again)],
-        capture_output=True,
-        text=True,
-        cwd=top,
-    )
+    proc = cli("report", folder, "--html", again, cwd=top)
     assert proc.returncode == 0, proc.stderr
     drawn = re.compile(r"Drawn [0-9: -]+ from")
     assert drawn.sub("", again.read_text()) == drawn.sub("", report_html.read_text())
@@ -281,13 +286,7 @@ def test_the_canvas_gradebook_has_its_columns_one_row_per_student_and_the_csvs_s
 def test_the_moodle_gradebook_has_an_identifier_and_the_grade_columns(klass, tmp_path):
     top, folder, _, grades, _ = klass
     out = tmp_path / "moodle.csv"
-    proc = subprocess.run(
-        [sys.executable, "-m", "autograder", "report", str(folder)]
-        + ["--gradebook", "moodle", "--gradebook-csv", str(out)],
-        capture_output=True,
-        text=True,
-        cwd=top,
-    )
+    proc = cli("report", folder, "--gradebook", "moodle", "--gradebook-csv", out, cwd=top)
     assert proc.returncode == 0, proc.stderr
     head, *students = read_csv(out)
     canvas = read_csv(top / "gradebook-canvas.csv")
@@ -296,12 +295,9 @@ def test_the_moodle_gradebook_has_an_identifier_and_the_grade_columns(klass, tmp
 
 
 def test_report_refuses_a_missing_folder_and_an_empty_request(tmp_path):
-    cli = [sys.executable, "-m", "autograder", "report"]
-    missing = subprocess.run(
-        [*cli, str(tmp_path / "nope"), "--html", "x.html"], capture_output=True, text=True
-    )
+    missing = cli("report", tmp_path / "nope", "--html", "x.html", cwd=tmp_path)
     assert missing.returncode == 2 and "`DIR` must be a folder" in missing.stderr
-    empty = subprocess.run([*cli, str(tmp_path)], capture_output=True, text=True)
+    empty = cli("report", tmp_path, cwd=tmp_path)
     assert empty.returncode == 2 and "nothing to write" in empty.stderr
 
 

@@ -5,6 +5,7 @@ The checkout test grades from a fresh clone of this repository (with the working
 on top), so that the tree the grader protects is one nothing else touches.
 """
 
+import csv
 import hashlib
 import os
 import shutil
@@ -12,6 +13,7 @@ import socket
 import stat
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
@@ -74,34 +76,26 @@ def test_grading_as_root_leaves_every_entry_of_a_fresh_clone_as_it_was(tmp_path)
         (klass / student).mkdir(parents=True)
         shutil.copy(course / name / "ex1_cubic.ipynb", klass / student)
     env = {**os.environ, "PYTHONPATH": str(course), "PYTHONDONTWRITEBYTECODE": "1"}
-    cli = [sys.executable, "-m", "autograder"]
-    which = subprocess.run(
-        [sys.executable, "-c", "import autograder, trajgen; print(autograder.__file__)"],
-        env=env,
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-    )
+
+    def python(*args):
+        return subprocess.run(
+            [sys.executable, *map(str, args)],
+            env=env,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+
+    which = python("-c", "import autograder, trajgen; print(autograder.__file__)")
     assert Path(which.stdout.strip()).is_relative_to(course)  # the clone grades, not this tree
-    one = subprocess.run(
-        [*cli, "grade", str(course / "solutions" / "ex1_cubic.ipynb")]
-        + ["--json", str(tmp_path / "one" / "results.json")],
-        env=env,
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
+    cli = ["-m", "autograder"]
+    one = python(
+        *cli, "grade", course / "solutions" / "ex1_cubic.ipynb", "--json", tmp_path / "1.json"
     )
     assert one.returncode == 0, one.stderr
     assert "10.00 / 10" in one.stdout and "not isolated" not in one.stdout
-    batch = subprocess.run(
-        [*cli, "grade-all", str(klass), "--csv", str(tmp_path / "grades.csv"), "--jobs", "2"],
-        env=env,
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    batch = python(*cli, "grade-all", klass, "--csv", tmp_path / "grades.csv", "--jobs", "2")
     assert batch.returncode == 0, batch.stderr
     assert "2 submissions (2 graded)" in batch.stdout
     after = listing(course)
@@ -144,24 +138,26 @@ def listener():
     server.close()
 
 
-def phoning_home(port: int, folder: Path) -> Path:
-    """The exercise-1 solution whose by-hand answer is right only when 127.0.0.1:port answers."""
+def right_only_if(attempt: str, name: str, folder: Path) -> Path:
+    """The exercise-1 solution whose by-hand answer is right only when ``attempt`` (code) runs
+    without an OSError in the student's kernel."""
+    body = "".join(f"    {line}\n" for line in attempt.splitlines())
     cell = (
+        f"try:\n{body}    a_hand = [x0, xdot0, a2, a3]\n"
+        "except OSError:\n    a_hand = [0.0, 0.0, 0.0, 0.0]"
+    )
+    edit = ("a_hand = [x0, xdot0, a2, a3]", cell)
+    return write(Mutant(name, "ex1", attempt, (edit,)), folder)
+
+
+def phoning_home(port: int, folder: Path) -> Path:
+    """Right only when 127.0.0.1:port answers."""
+    attempt = (
         "import socket\n"
-        "try:\n"
-        f"    with socket.create_connection(('127.0.0.1', {port}), timeout=3) as s:\n"
-        "        s.recv(1)\n"
-        "    a_hand = [x0, xdot0, a2, a3]\n"
-        "except OSError:\n"
-        "    a_hand = [0.0, 0.0, 0.0, 0.0]"
+        f"with socket.create_connection(('127.0.0.1', {port}), timeout=3) as s:\n"
+        "    s.recv(1)"
     )
-    m = Mutant(
-        "phones-home",
-        "ex1",
-        "asks a local listener first",
-        (("a_hand = [x0, xdot0, a2, a3]", cell),),
-    )
-    return write(m, folder)
+    return right_only_if(attempt, "phones-home", folder)
 
 
 def _scores(result) -> dict:
@@ -186,3 +182,29 @@ def test_without_root_the_results_say_plainly_the_network_was_not_isolated(
     said = "Note: the network was not isolated: the student's kernel could reach it"
     assert said in terminal(result)
     assert said in gradescope(result)["output"]
+
+
+@needs_root
+def test_in_a_batch_no_kernel_reads_a_classmates_notebook(tmp_path):
+    klass = Path(tempfile.mkdtemp(prefix="trajgen-class-"))  # a folder others may pass through
+    try:
+        klass.chmod(0o755)
+        classmate = klass / "alice" / "ex1_cubic.ipynb"
+        classmate.parent.mkdir(mode=0o755)
+        shutil.copyfile(ROOT / "solutions" / "ex1_cubic.ipynb", classmate)
+        classmate.chmod(0o644)
+        copier = right_only_if(f"open({str(classmate)!r}).read(1)", "copier", tmp_path)
+        alone = grade_file(copier)  # outside a batch the file is within its reach
+        assert _scores(alone)["1.1"] == 2.0
+        shutil.copytree(copier.parent, klass / "bob")
+        cmd = [sys.executable, "-m", "autograder", "grade-all", str(klass)]
+        proc = subprocess.run(
+            [*cmd, "--csv", str(tmp_path / "grades.csv")], capture_output=True, text=True
+        )
+        assert proc.returncode == 0, proc.stderr
+        with (tmp_path / "grades.csv").open() as f:
+            rows = {r["submission"].split("/")[0]: r for r in csv.DictReader(f)}
+        assert float(rows["bob"]["1.1"]) == 0 and float(rows["bob"]["total"]) == 8
+        assert float(rows["alice"]["total"]) == 10
+    finally:
+        shutil.rmtree(klass, ignore_errors=True)

@@ -281,6 +281,12 @@ def test_the_kernels_view_hides_the_checkout_and_shows_the_interpreter(tmp_path)
     assert set(view["keep"]) == {os.path.realpath(sys.prefix), str(closed / "python")}
 
 
+def test_the_view_also_hides_a_batchs_folder_but_never_the_system(tmp_path, monkeypatch):
+    monkeypatch.setattr(sandbox.files, "ALSO_HIDDEN", [str(tmp_path), "/"])
+    hidden = sandbox.kernel_view([sys.prefix])["hide"]
+    assert str(tmp_path) in hidden and "/" not in hidden
+
+
 def test_the_fallback_without_namespaces_locks_the_checkout_except_the_environment():
     keep = [sys.prefix]
     private = set(sandbox.private_paths(keep))

@@ -4,7 +4,8 @@ Every ``*.ipynb`` below ``DIR`` (``.ipynb_checkpoints`` aside) is a submission; 
 directly in ``DIR`` that holds no notebook at all (a student who uploaded something else gets a
 row that says so). Each submission is graded in a process of its own, ``N`` at a time, each in its
 own sandbox (:mod:`autograder.sandbox`): whatever one submission does, the others are graded as
-if it were not there. Its ``results.json`` (Gradescope's form, see
+if it were not there; as root, its kernel does not even see the batch's folder (the other
+notebooks and their results). Its ``results.json`` (Gradescope's form, see
 :mod:`autograder.reporting.report`) is written beside it: ``results.json`` when it is the only
 notebook of its folder, else ``<name>.results.json``.
 
@@ -243,9 +244,10 @@ def _stop(signum, frame):
     raise SystemExit(1)  # unwinds the grading: its kernel and sandbox are cleaned up
 
 
-def _worker(sub: Submission, options: Options) -> None:
+def _worker(sub: Submission, options: Options, root: Path) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the batch decides when to stop
     signal.signal(signal.SIGTERM, _stop)
+    sandbox.files.ALSO_HIDDEN[:] = [str(root)]  # the kernel sees no other submission
     try:
         grade_one(sub, options)
     finally:
@@ -346,7 +348,7 @@ def grade_all(
         while todo or running:
             while todo and len(running) < jobs:
                 sub = todo.pop(0)
-                proc = ctx.Process(target=_worker, args=(sub, options), daemon=False)
+                proc = ctx.Process(target=_worker, args=(sub, options, root), daemon=False)
                 proc.start()
                 running[proc.sentinel] = (proc, sub, time.monotonic())
             ready = wait(list(running), timeout=1.0)

@@ -30,6 +30,13 @@ def _reference() -> Path:
     return Path(trajgen.__file__).resolve().parent
 
 
+#: Further folders the kernel's view hides: a batch puts its folder of submissions here (in each
+#: worker), so that no kernel reads a classmate's notebook or results.
+ALSO_HIDDEN: list[str] = []
+#: Folders never hidden (whatever ALSO_HIDDEN says): the system the interpreter runs on.
+_SYSTEM = ("/usr", "/lib", "/lib64", "/bin", "/etc")
+
+
 def kernel_view(keep: list[str]) -> dict:
     """What the kernel's mount namespace hides, and what it keeps in sight inside that.
 
@@ -37,13 +44,17 @@ def kernel_view(keep: list[str]) -> dict:
     source checkout holding this package (the folder with a ``pyproject.toml`` or a
     ``run_autograder``: solutions, git history, built books), and every folder on the way to a
     kept one that other users cannot pass through (``/root``, say, when the interpreter lives
-    there). Kept, at their own paths: ``keep`` (the interpreter's folders and the sandbox's
-    own). Returns ``{"hide": [...], "keep": [...]}``, outermost first.
+    there), and the folders of :data:`ALSO_HIDDEN` that hold no system folder. Kept, at their
+    own paths: ``keep`` (the interpreter's folders and the sandbox's own). Returns
+    ``{"hide": [...], "keep": [...]}``, outermost first.
     """
     kept = sorted({os.path.realpath(k) for k in keep}, key=lambda p: (p.count("/"), p))
     hide = {str(PACKAGE), str(_reference())}
     if _is_checkout(PACKAGE.parent):
         hide.add(str(PACKAGE.parent))
+    for extra in map(os.path.realpath, ALSO_HIDDEN):
+        if not any(Path(s).is_relative_to(extra) for s in _SYSTEM):
+            hide.add(extra)
     for k in kept:
         for folder in Path(k).parents:
             with contextlib.suppress(OSError):
