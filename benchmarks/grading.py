@@ -122,7 +122,7 @@ def namespace_row(repeat: int = 5) -> dict:
 
 
 def run() -> list[dict]:
-    rows = [namespace_row()]
+    rows = []
     for path in SOLUTIONS:
         floor = _median_time(lambda p=path: _execute(p))
         graded = _median_time(lambda p=path: grade_file(p))
@@ -137,6 +137,7 @@ def run() -> list[dict]:
                 "met": graded <= 1.5 * floor,
             }
         )
+    rows.append(namespace_row())
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for i in range(40):
