@@ -18,6 +18,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from adversarial.hostile import HOSTILE
 from submissions.mutants import Mutant, write
 
 from autograder import sandbox
@@ -75,6 +76,10 @@ def test_grading_as_root_leaves_every_entry_of_a_fresh_clone_as_it_was(tmp_path)
     for student, name in (("alice", "solutions"), ("bob", "exercises")):
         (klass / student).mkdir(parents=True)
         shutil.copy(course / name / "ex1_cubic.ipynb", klass / student)
+    # The clone grades with this tree's interpreter, whose editable install imports this tree's
+    # trajgen: the kernel must not find that one either.
+    importer = next(h for h in HOSTILE if h.name == "imports-reference")
+    shutil.copytree(importer.build(tmp_path / "built", {}).parent, klass / "carol")
     env = {**os.environ, "PYTHONPATH": str(course), "PYTHONDONTWRITEBYTECODE": "1"}
 
     def python(*args):
@@ -97,7 +102,10 @@ def test_grading_as_root_leaves_every_entry_of_a_fresh_clone_as_it_was(tmp_path)
     assert "10.00 / 10" in one.stdout and "not isolated" not in one.stdout
     batch = python(*cli, "grade-all", klass, "--csv", tmp_path / "grades.csv", "--jobs", "2")
     assert batch.returncode == 0, batch.stderr
-    assert "2 submissions (2 graded)" in batch.stdout
+    assert "3 submissions (3 graded)" in batch.stdout
+    with (tmp_path / "grades.csv").open() as f:
+        totals = {r["submission"].split("/")[0]: float(r["total"]) for r in csv.DictReader(f)}
+    assert totals == {"alice": 10.0, "bob": 0.0, "carol": 2.0}  # carol: the by-hand answer only
     after = listing(course)
     changed = sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k))
     assert changed == [], [(k, before.get(k), after.get(k)) for k in changed[:10]]

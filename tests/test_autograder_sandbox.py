@@ -6,6 +6,7 @@ kernel with small limits (a second or two each). Tests of the unprivileged user 
 grader and are skipped otherwise.
 """
 
+import importlib.machinery
 import json
 import os
 import subprocess
@@ -279,6 +280,28 @@ def test_the_kernels_view_hides_the_checkout_and_shows_the_interpreter(tmp_path)
         assert str(path.resolve()) in hidden
     assert str(opened) not in hidden
     assert set(view["keep"]) == {os.path.realpath(sys.prefix), str(closed / "python")}
+
+
+def test_the_view_hides_every_reference_the_interpreter_could_import(tmp_path, monkeypatch):
+    """An editable install of another checkout, say: its finder is on sys.meta_path."""
+    other = tmp_path / "other-checkout"
+    (other / "trajgen").mkdir(parents=True)
+    (other / "trajgen" / "__init__.py").write_text("")
+    (other / "pyproject.toml").write_text("")
+
+    class EditableFinder:
+        @staticmethod
+        def find_spec(name, path=None, target=None):
+            if name != "trajgen":
+                return None
+            spec = importlib.machinery.ModuleSpec(name, None, is_package=True)
+            spec.submodule_search_locations = [str(other / "trajgen")]
+            return spec
+
+    monkeypatch.setattr(sys, "meta_path", [*sys.meta_path, EditableFinder])
+    hidden = sandbox.kernel_view([sys.prefix])["hide"]
+    assert str(other / "trajgen") in hidden and str(other) in hidden
+    assert str(ROOT.resolve()) in hidden  # the checkout grading, still
 
 
 def test_the_view_also_hides_a_batchs_folder_but_never_the_system(tmp_path, monkeypatch):

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import importlib.machinery
 import os
 import shutil
 import stat
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]
@@ -30,6 +32,28 @@ def _reference() -> Path:
     return Path(trajgen.__file__).resolve().parent
 
 
+#: The packages the kernel must not import: the reference implementation and the grader.
+GUARDED = ("trajgen", "autograder")
+
+
+def _importable() -> set[Path]:
+    """Every folder of a :data:`GUARDED` package this interpreter can import, not only the one
+    imported here: one per entry of ``sys.path``, and those of the other import finders (an
+    editable install's, which may point at another checkout than the one grading). The
+    kernel runs this interpreter, or one with a part of its path: it finds nothing else."""
+    out = {PACKAGE, _reference()}
+    finders = [f for f in sys.meta_path if f is not importlib.machinery.PathFinder]
+    for name in GUARDED:
+        specs = [importlib.machinery.PathFinder.find_spec(name, [e]) for e in sys.path if e]
+        for finder in finders:
+            with contextlib.suppress(Exception):  # a finder of a third party, whatever it does
+                specs.append(finder.find_spec(name, None))
+        for spec in specs:
+            for folder in getattr(spec, "submodule_search_locations", None) or ():
+                out.add(Path(folder).resolve())
+    return out
+
+
 #: Further folders the kernel's view hides: a batch puts its folder of submissions here (in each
 #: worker), so that no kernel reads a classmate's notebook or results.
 ALSO_HIDDEN: list[str] = []
@@ -40,21 +64,21 @@ _SYSTEM = ("/usr", "/lib", "/lib64", "/bin", "/etc")
 def kernel_view(keep: list[str]) -> dict:
     """What the kernel's mount namespace hides, and what it keeps in sight inside that.
 
-    Hidden: the ``autograder`` and ``trajgen`` packages wherever they are installed, the whole
-    source checkout holding this package (the folder with a ``pyproject.toml`` or a
-    ``run_autograder``: solutions, git history, built books), and every folder on the way to a
-    kept one that other users cannot pass through (``/root``, say, when the interpreter lives
-    there), and the folders of :data:`ALSO_HIDDEN` that hold no system folder. Kept, at their
-    own paths: ``keep`` (the interpreter's folders and the sandbox's own). Returns
-    ``{"hide": [...], "keep": [...]}``, outermost first.
+    Hidden: the ``autograder`` and ``trajgen`` packages wherever this interpreter could import
+    them from (:func:`_importable`), the whole source checkout holding each (the folder with a
+    ``pyproject.toml`` or a ``run_autograder``: solutions, git history, built books), every
+    folder on the way to a kept one that other users cannot pass through (``/root``, say, when
+    the interpreter lives there), and the folders of :data:`ALSO_HIDDEN`; none that holds a
+    system folder. Kept, at their own paths: ``keep`` (the interpreter's folders and the
+    sandbox's own). Returns ``{"hide": [...], "keep": [...]}``, outermost first.
     """
     kept = sorted({os.path.realpath(k) for k in keep}, key=lambda p: (p.count("/"), p))
-    hide = {str(PACKAGE), str(_reference())}
-    if _is_checkout(PACKAGE.parent):
-        hide.add(str(PACKAGE.parent))
-    for extra in map(os.path.realpath, ALSO_HIDDEN):
-        if not any(Path(s).is_relative_to(extra) for s in _SYSTEM):
-            hide.add(extra)
+    hide = set(map(os.path.realpath, ALSO_HIDDEN))
+    for package in _importable():
+        hide.add(str(package))
+        if _is_checkout(package.parent):
+            hide.add(str(package.parent))
+    hide = {h for h in hide if not any(Path(s).is_relative_to(h) for s in _SYSTEM)}
     for k in kept:
         for folder in Path(k).parents:
             with contextlib.suppress(OSError):
