@@ -209,7 +209,7 @@ def _distributions(exercises: list[_Exercise]) -> str:
     return "".join(parts)
 
 
-def _mistakes(scored: list[Entry]) -> str:
+def _mistakes(scored: list[Entry], page: Path) -> str:
     from ..exercises import CATALOGUE
 
     made: dict[str, list[tuple[Entry, str]]] = {}
@@ -231,7 +231,8 @@ def _mistakes(scored: list[Entry]) -> str:
                 f"The feedback picture of {example[0].label}, question {example[1]}: {short}",
                 "ex",
             )
-            + f'<br><span class="muted">{_esc(example[0].label)}, question {example[1]}</span>'
+            + f'<br><span class="muted">{_esc(example[0].label)}, question {example[1]} '
+            f"({_link(example[2], page, 'full size')})</span>"
             if example
             else '<span class="muted">no picture for this question</span>'
         )
@@ -244,8 +245,8 @@ def _mistakes(scored: list[Entry]) -> str:
             f"<td>{shown}</td></tr>"
         )
     return (
-        '<section id="mistakes"><h2>Named mistakes</h2><table><tr><th>times</th>'
-        "<th>mistake, its sentence, and who made it</th><th>an example</th></tr>"
+        '<section id="mistakes"><h2>Named mistakes</h2><table id="mistakes-table"><tr>'
+        "<th>times</th><th>mistake, its sentence, and who made it</th><th>an example</th></tr>"
         + "".join(rows)
         + "</table></section>"
     )
@@ -378,7 +379,9 @@ th, td { border: 1px solid #dde; padding: 0.25em 0.5em; vertical-align: top; tex
 th { background: #f2f4f8; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 img.wide { max-width: 100%; display: block; margin: 0.5em 0; }
-img.ex { width: 520px; max-width: 100%; }
+#mistakes-table { width: 100%; }
+img.ex { max-width: min(720px, 100%); max-height: 460px; }
+table.flags td:first-child, #slowest td:first-child { white-space: nowrap; }
 .muted { color: #777; }
 .warn { background: #fff3cd; border: 1px solid #e0c36a; padding: 0.5em 0.8em; }
 .warn-text { color: #9a3412; }
@@ -407,7 +410,7 @@ def render(es: list[Entry], page: Path, title: str) -> str:
     body = [
         _summary(exercises, es, page),
         _distributions(exercises),
-        _mistakes(scored),
+        _mistakes(scored, page),
         _integrity([e for e in es if e.data]),
         _slowest(es),
         _students(es, page),
