@@ -249,11 +249,19 @@ _REFRESH = re.compile(r'<meta\s+http-equiv="refresh"\s+content="\d+;\s*url=([^"]
 
 
 def check_page(
-    context, blocker: Blocker, root: Path, base: str, url: str, axe: str | None = None
+    context,
+    blocker: Blocker,
+    root: Path,
+    base: str,
+    url: str,
+    axe: str | None = None,
+    searches: int | None = 1,
 ) -> PageReport:
     """Load ``url`` (a page of the site ``root`` served at ``base``) and report what is wrong.
 
-    ``axe``, axe-core's source, adds its serious and critical violations to the report. A
+    ``axe``, axe-core's source, adds its serious and critical violations to the report.
+    ``searches``: how many visible search boxes the page has (a book page: one; None for a
+    page that is not the book's). A
     redirect page (``<meta http-equiv="refresh">``, the site's index.html) is checked for its
     target only; the target is a page of its own.
     """
@@ -317,8 +325,8 @@ def check_page(
     for href in dict.fromkeys(seen["hrefs"]):
         if urlsplit(href).scheme in ("http", "https") and is_placeholder(href):
             problems.append(Problem("placeholder-link", href))
-    if seen["searches"] != 1:
-        problems.append(Problem("search-boxes", f"{seen['searches']} visible, one expected"))
+    if searches is not None and seen["searches"] != searches:
+        problems.append(Problem("search-boxes", f"{seen['searches']} visible, {searches} expected"))
     if axe is not None:
         try:
             problems.extend(check_accessibility(page, axe))

@@ -305,7 +305,7 @@ def test_report_refuses_a_missing_folder_and_an_empty_request(tmp_path):
 def test_in_chromium_offline_the_page_loads_clean_and_its_totals_are_the_csvs(klass, tmp_path):
     top, _, report_html, grades, _ = klass
     with chromium(tmp_path / "profile") as (context, blocker), serve(top) as base:
-        report = check_page(context, blocker, top, base, base + report_html.name)
+        report = check_page(context, blocker, top, base, base + report_html.name, searches=None)
         page = report.page
         shown = page.evaluate(
             """() => [...document.querySelectorAll('tr[data-submission]')].map(tr => [

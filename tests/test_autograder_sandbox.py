@@ -231,6 +231,7 @@ def test_the_kernel_gets_the_self_check_and_nothing_private():
     assert others == {
         "__init__.py",
         "authoring/__init__.py",
+        "authoring/rational.py",
         "authoring/spec.py",
         "reporting/__init__.py",
         "reporting/feedback_plot.py",
