@@ -31,6 +31,7 @@ import yaml
 from site_browser import (
     CHROMIUM,
     Problem,
+    check_accessibility,
     check_figures,
     check_keyboard,
     check_page,
@@ -308,6 +309,50 @@ def test_static_figures_work_from_the_keyboard(site, served, browser):
             failures += [f"{page.name}: {p}" for p in problems]
         report.page.close()
     assert total >= 10  # every chapter with a figure
+    assert not failures, "\n".join(failures)
+
+
+_NARROW = """() => ({
+  page: document.documentElement.scrollWidth - document.documentElement.clientWidth,
+  figures: [...document.querySelectorAll('.tg-static')].map(f => {
+    const img = f.querySelector('img.tg-frame'), box = f.querySelector('.tg-frame-box');
+    return {id: f.id, shown: img.getBoundingClientRect().width, natural: img.naturalWidth,
+            scrolls: box.scrollWidth > box.clientWidth, tabindex: box.getAttribute('tabindex')};
+  }),
+})"""
+
+
+def test_figures_stay_legible_on_a_narrow_screen(site, served, browser, axe):
+    """At 400 px (a phone) a figure keeps its own size and scrolls sideways in a focusable box.
+
+    Scaled to the column, a two-panel figure's tick labels would be 5 px high. The page itself
+    must not scroll sideways, and axe must find nothing serious there either.
+    """
+    context, blocker = browser
+    failures, total = [], 0
+    for page in _figure_pages(site):
+        report = check_page(context, blocker, site, served, _url(served, site, page))
+        report.page.set_viewport_size({"width": 400, "height": 900})
+        report.page.wait_for_timeout(200)  # the figures refit on the resize event
+        seen = report.page.evaluate(_NARROW)
+        problems = list(report.problems)
+        if seen["page"] > 0:
+            problems.append(Problem("narrow-page", f"the page scrolls {seen['page']} px sideways"))
+        for fig in seen["figures"]:
+            total += 1
+            if fig["shown"] < fig["natural"] - 1:
+                detail = f"{fig['id']}: shown {fig['shown']:.0f} px of {fig['natural']}"
+                problems.append(Problem("narrow-figure", detail))
+            if fig["scrolls"] and fig["tabindex"] != "0":
+                detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
+                problems.append(Problem("narrow-figure", detail))
+        problems.extend(check_accessibility(report.page, axe))
+        if problems:
+            report.problems = problems
+            _save_failure(report, site, page, prefix="narrow__")
+            failures += [f"{page.name}: {p}" for p in problems]
+        report.page.close()
+    assert total >= 10
     assert not failures, "\n".join(failures)
 
 

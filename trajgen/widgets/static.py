@@ -6,6 +6,8 @@ is loaded from elsewhere), and a link to download the chapter's notebook for the
 opens on the figure's default value, the chapter's own case, so that its first picture, a plain
 ``<img>`` in the page, is the figure's default state. It is worked from the keyboard too: Tab
 reaches its button and slider, the arrow keys (and Home, End) move it, Space plays and pauses.
+On a narrow screen (a phone) the picture keeps its own size, so that its labels stay legible, and
+scrolls sideways in its box; the box then takes the focus too, and its arrow keys scroll it.
 
 Frames are palette PNGs (64 colours; the figures' flat Okabe-Ito colours survive exactly and
 the files are about four times smaller than matplotlib's RGBA output), and a figure's frames
@@ -44,8 +46,15 @@ _STYLE = (
     ".tg-static .tg-controls{display:flex;align-items:center;gap:0.5em}"
     ".tg-static .tg-controls input{flex:1 1 auto;min-width:5em;max-width:36em}"
     ".tg-static .tg-value{white-space:nowrap}"
-    ".tg-static .tg-controls button:focus-visible,.tg-static .tg-controls input:focus-visible"
-    "{outline:3px solid #0072B2;outline-offset:2px}"
+    ".tg-static .tg-controls button:focus-visible,.tg-static .tg-controls input:focus-visible,"
+    ".tg-static .tg-frame-box:focus-visible{outline:3px solid #0072B2;outline-offset:2px}"
+    # Scaled to the column on a wide screen; its own size, scrolled sideways, on a phone (at half
+    # size the two-panel figures' tick labels are 5 px high).
+    ".tg-static .tg-frame-box{overflow-x:auto}"
+    ".tg-static img.tg-frame{display:block;max-width:100%;height:auto}"
+    ".tg-static .tg-narrow{display:none;margin:0.3em 0 0;font-size:0.85em}"
+    "@media (max-width:600px){.tg-static img.tg-frame{max-width:none}"
+    ".tg-static .tg-narrow{display:block}}"
 )
 
 _SCRIPT = """
@@ -73,18 +82,30 @@ _SCRIPT = """
       if (i === last) { stop(); }
     }, 150);
   }
+  // A picture wider than its box (a phone) scrolls: the box is then a stop for Tab, for its keys.
+  var box = root.querySelector('.tg-frame-box');
+  function fit() {
+    if (box.scrollWidth > box.clientWidth + 1) {
+      box.tabIndex = 0; box.setAttribute('role', 'group');
+      box.setAttribute('aria-label', 'The picture, wider than the screen: scroll it sideways');
+    } else {
+      box.removeAttribute('tabindex'); box.removeAttribute('role');
+      box.removeAttribute('aria-label');
+    }
+  }
+  img.addEventListener('load', fit); window.addEventListener('resize', fit);
   range.addEventListener('input', function () { stop(); show(+range.value); });
   button.addEventListener('click', play);
   // Keys anywhere in the animation: the slider moves itself, the button clicks itself.
   var steps = {ArrowLeft: -1, ArrowDown: -1, ArrowRight: 1, ArrowUp: 1, PageDown: -5, PageUp: 5};
   root.querySelector('.tg-anim').addEventListener('keydown', function (e) {
     if (e.key === ' ' && e.target !== button) { e.preventDefault(); play(); return; }
-    if (e.target === range) { return; }
+    if (e.target === range || e.target === box) { return; }
     var i = e.key === 'Home' ? 0 : e.key === 'End' ? last
       : e.key in steps ? Math.min(last, Math.max(0, +range.value + steps[e.key])) : null;
     if (i !== null) { e.preventDefault(); stop(); show(i); }
   });
-  show(%(start)d);
+  show(%(start)d); fit();
 })();
 """
 
@@ -172,7 +193,6 @@ def static_figure_html(figure) -> str:
     uid = f"tg-{digest}-{next(_SERIAL)}"
     data = json.dumps(frames).replace("</", "<\\/")
     code = html.escape(name)
-    fit = 'style="max-width:100%;height:auto"'
     return (
         f'<div class="tg-static" id="{uid}"><style>{_STYLE}</style>'
         f'<div class="tg-anim" role="group" aria-label="Precomputed animation of {code}" '
@@ -181,8 +201,9 @@ def static_figure_html(figure) -> str:
         f"(or Space) to change <code>{code}</code>. For the live figure with every control, "
         f'<a class="tg-notebook" href="{NOTEBOOK_HREF}">download this chapter as a notebook</a>.'
         "</p>"
-        f'<img class="tg-frame" src="{frames["src"][start]}" '
-        f'alt="{html.escape(frames["alt"][start])}" {fit}>'
+        f'<div class="tg-frame-box"><img class="tg-frame" src="{frames["src"][start]}" '
+        f'alt="{html.escape(frames["alt"][start])}"></div>'
+        '<p class="tg-narrow">The picture is wider than the screen: scroll it sideways.</p>'
         f'<div class="tg-readout">{frames["readout"][start]}</div>'
         f'<div class="tg-controls"><button type="button" aria-pressed="false">\u25b6 Play</button> '
         f'<input type="range" min="0" max="{len(frames["src"]) - 1}" step="1" value="{start}" '
