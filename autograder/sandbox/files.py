@@ -1,13 +1,21 @@
-"""What the kernel may read: the reference and the grader are made private, and the self-check's
-modules are copied for the kernel into a directory of its own."""
+"""What the kernel may read: the self-check's modules, copied into a folder of the kernel's own,
+and a view of the file system without the checkout, the reference and the grader.
+
+As root, the kernel runs in a mount namespace of its own (:mod:`.launch`) where the folders of
+:func:`kernel_view` are hidden: nothing on disk changes, not even a mode. Where the grader cannot
+make namespaces (a container without the capability), :func:`lock_private` takes "other"
+permissions off the same files instead, which changes their modes; the results then say so.
+"""
 
 from __future__ import annotations
 
 import ast
 import contextlib
+import importlib.machinery
 import os
 import shutil
 import stat
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]
@@ -18,17 +26,75 @@ def _is_checkout(root: Path) -> bool:
     return (root / "pyproject.toml").is_file() or (root / "run_autograder").is_file()
 
 
-def private_paths(keep: list[str]) -> list[Path]:
-    """What the sandbox user must not read.
-
-    The ``trajgen`` and ``autograder`` packages wherever they are installed; in a source
-    checkout (the folder holding this package, with a ``pyproject.toml`` or a
-    ``run_autograder``) every entry of the
-    checkout except those on the way to ``keep`` (the kernel's Python environment).
-    """
+def _reference() -> Path:
     import trajgen
 
-    out = [PACKAGE, Path(trajgen.__file__).resolve().parent]
+    return Path(trajgen.__file__).resolve().parent
+
+
+#: The packages the kernel must not import: the reference implementation and the grader.
+GUARDED = ("trajgen", "autograder")
+
+
+def _importable() -> set[Path]:
+    """Every folder of a :data:`GUARDED` package this interpreter can import, not only the one
+    imported here: one per entry of ``sys.path``, and those of the other import finders (an
+    editable install's, which may point at another checkout than the one grading). The
+    kernel runs this interpreter, or one with a part of its path: it finds nothing else."""
+    out = {PACKAGE, _reference()}
+    finders = [f for f in sys.meta_path if f is not importlib.machinery.PathFinder]
+    for name in GUARDED:
+        specs = [importlib.machinery.PathFinder.find_spec(name, [e]) for e in sys.path if e]
+        for finder in finders:
+            with contextlib.suppress(Exception):  # a finder of a third party, whatever it does
+                specs.append(finder.find_spec(name, None))
+        for spec in specs:
+            for folder in getattr(spec, "submodule_search_locations", None) or ():
+                out.add(Path(folder).resolve())
+    return out
+
+
+#: Further folders the kernel's view hides: a batch puts its folder of submissions here (in each
+#: worker), so that no kernel reads a classmate's notebook or results.
+ALSO_HIDDEN: list[str] = []
+#: Folders never hidden (whatever ALSO_HIDDEN says): the system the interpreter runs on.
+_SYSTEM = ("/usr", "/lib", "/lib64", "/bin", "/etc")
+
+
+def kernel_view(keep: list[str]) -> dict:
+    """What the kernel's mount namespace hides, and what it keeps in sight inside that.
+
+    Hidden: the ``autograder`` and ``trajgen`` packages wherever this interpreter could import
+    them from (:func:`_importable`), the whole source checkout holding each (the folder with a
+    ``pyproject.toml`` or a ``run_autograder``: solutions, git history, built books), every
+    folder on the way to a kept one that other users cannot pass through (``/root``, say, when
+    the interpreter lives there), and the folders of :data:`ALSO_HIDDEN`; none that holds a
+    system folder. Kept, at their own paths: ``keep`` (the interpreter's folders and the
+    sandbox's own). Returns ``{"hide": [...], "keep": [...]}``, outermost first.
+    """
+    kept = sorted({os.path.realpath(k) for k in keep}, key=lambda p: (p.count("/"), p))
+    hide = set(map(os.path.realpath, ALSO_HIDDEN))
+    for package in _importable():
+        hide.add(str(package))
+        if _is_checkout(package.parent):
+            hide.add(str(package.parent))
+    hide = {h for h in hide if not any(Path(s).is_relative_to(h) for s in _SYSTEM)}
+    for k in kept:
+        for folder in Path(k).parents:
+            with contextlib.suppress(OSError):
+                if not os.stat(folder).st_mode & stat.S_IXOTH:
+                    hide.add(str(folder))
+    return {"hide": sorted(hide, key=lambda p: (p.count("/"), p)), "keep": kept}
+
+
+# --- Where namespaces cannot be made: modes -----------------------------------------------------
+
+
+def private_paths(keep: list[str]) -> list[Path]:
+    """What :func:`lock_private` takes "other" permissions off: the ``trajgen`` and
+    ``autograder`` packages wherever they are installed; in a source checkout every entry of
+    the checkout except those on the way to ``keep`` (the kernel's Python environment)."""
+    out = [PACKAGE, _reference()]
     root = PACKAGE.parent
     if _is_checkout(root):
         needed = [Path(os.path.realpath(k)) for k in keep]
@@ -40,7 +106,9 @@ def private_paths(keep: list[str]) -> list[Path]:
 
 def lock_private(keep: list[str]) -> list[Path]:
     """Take every "other" permission off :func:`private_paths`; the checkout itself keeps only
-    "other" execute when the environment lies inside it. Returns the paths changed."""
+    "other" execute when the environment lies inside it. Returns the paths changed.
+
+    Only for a grader that cannot make namespaces: the modes stay changed."""
     changed = []
     targets = [(p, 0) for p in private_paths(keep)]
     root = PACKAGE.parent
@@ -120,9 +188,14 @@ def public_modules() -> list[str]:
     return list(kernel_sources())
 
 
-def write_public_lib(dest: Path) -> None:
+def write_public_lib(dest: Path, group: int | None = None) -> None:
     """Copy :func:`kernel_sources` and the package's data (nothing named secret, private or
-    hidden) to ``dest/autograder``, readable by all."""
+    hidden) to ``dest/autograder``.
+
+    With ``group`` (the sandbox account's), the copy belongs to the grader and that group and
+    is readable by it alone: private to the kernel, which cannot change it for the notebook's
+    next run. Without, it is readable by all.
+    """
     pkg = dest / "autograder"
     for rel, source in kernel_sources().items():
         target = pkg / rel
@@ -134,7 +207,11 @@ def write_public_lib(dest: Path) -> None:
             if f.is_file() and not any(w in f.name for w in ("secret", "private", "hidden")):
                 (pkg / "data").mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(f, pkg / "data" / f.name)
+    modes = (0o755, 0o644) if group is None else (0o750, 0o640)
     for dirpath, _, filenames in os.walk(dest):
-        os.chmod(dirpath, 0o755)
-        for name in filenames:
-            os.chmod(os.path.join(dirpath, name), 0o644)
+        for path, mode in [(dirpath, modes[0])] + [
+            (os.path.join(dirpath, n), modes[1]) for n in filenames
+        ]:
+            if group is not None:
+                os.chown(path, os.getuid(), group)
+            os.chmod(path, mode)
