@@ -20,7 +20,7 @@ from pathlib import Path
 from urllib.parse import unquote
 
 import pytest
-from adversarial.hostile import HOSTILE
+from adversarial.hostile import hostile_set
 from site_browser import check_page, chromium, serve
 from submissions.mutants import BROKEN, MISCONCEPTIONS, WRONG, Mutant, write
 
@@ -71,7 +71,7 @@ def klass(tmp_path_factory):
     _place(write(BROKEN["kernel-killers"], build), folder / "erin" / "ex3_timescaling.ipynb")
     _place(write(LESSONS_NUMBERS, build), folder / "ivan-folder" / "ex1_cubic.ipynb")
     for name, student in (("imports-reference", "dave"), ("memory-bomb", "frank")):
-        h = next(h for h in HOSTILE if h.name == name)
+        h = next(h for h in hostile_set("ex1") if h.name == name)
         _place(h.build(build, {}), folder / student / "ex1_cubic.ipynb")
     (folder / "gina").mkdir()
     (folder / "gina" / "ex2_flatness.ipynb").write_text('{"cells": [')

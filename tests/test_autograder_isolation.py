@@ -18,7 +18,7 @@ import threading
 from pathlib import Path
 
 import pytest
-from adversarial.hostile import HOSTILE
+from adversarial.hostile import hostile_set
 from submissions.mutants import Mutant, write
 
 from autograder import sandbox
@@ -78,7 +78,7 @@ def test_grading_as_root_leaves_every_entry_of_a_fresh_clone_as_it_was(tmp_path)
         shutil.copy(course / name / "ex1_cubic.ipynb", klass / student)
     # The clone grades with this tree's interpreter, whose editable install imports this tree's
     # trajgen: the kernel must not find that one either.
-    importer = next(h for h in HOSTILE if h.name == "imports-reference")
+    importer = next(h for h in hostile_set("ex1") if h.name == "imports-reference")
     shutil.copytree(importer.build(tmp_path / "built", {}).parent, klass / "carol")
     env = {**os.environ, "PYTHONPATH": str(course), "PYTHONDONTWRITEBYTECODE": "1"}
 

@@ -461,11 +461,13 @@ def test_exit_in_a_cell_is_charged_to_that_cell_not_to_the_next():
 
 
 def test_the_notebook_time_stops_the_kernel_and_leaves_the_rest_unrun():
-    ex = run(["import time\ntime.sleep(60)", "x = 1"], cell=30, notebook=3)
+    # The notebook's clock starts before its kernel does: 10 s leave room for a slow start on a
+    # busy machine, so that the first cell is running when the time is up.
+    ex = run(["import time\ntime.sleep(60)", "x = 1"], cell=30, notebook=10)
     first, second = ex.runs
     assert first.limit == "notebook_time" and first.status in ("died", "unresponsive")
     assert second.status == "not_run"
-    assert first.limit_text == "the time limit for the whole notebook (3 s)"
+    assert first.limit_text == "the time limit for the whole notebook (10 s)"
 
 
 def test_memory_over_the_limit_fails_in_the_cell_and_the_kernel_goes_on():
