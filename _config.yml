@@ -71,6 +71,9 @@ sphinx:
     # The figures have a static form; no page needs the ipywidgets HTML manager or require.js.
     nb_ipywidgets_js: {}
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    # Headings down to ### get the ids JupyterLab gives them, so that a link such as
+    # 06_time_scaling.ipynb#slowing-down-only-where-needed works in both.
+    myst_heading_anchors: 3
     # Citations read "Lynch and Park (2017)" ({cite:t}) or "(Lynch and Park, 2017)" ({cite:p}),
     # and so do the bibliography's labels (book/citations.py).
     bibtex_reference_style: author_year_round

@@ -13,6 +13,11 @@ os.environ.pop("TRAJGEN_STATIC", None)  # tests see the live (widget) form unles
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# The authoring guide's example exercise runs only in a course that registers its folder
+# (AUTOGRADER_EXERCISES): test_autograder_example.py builds that course, grades the notebook and
+# runs its self-check there. nbval, which would run it without the folder, leaves it alone.
+collect_ignore_glob = ["example_exercise/*.ipynb"]
+
 
 def pytest_configure(config):
     """A folder the whole session shares, xdist workers included (they inherit the variable):

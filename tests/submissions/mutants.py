@@ -156,6 +156,8 @@ for i in range(t.size):  # one time at a time
     V[i], omega[i] = speed_and_turn_rate(ax_hw, ay_hw, t[i])
     A[i] = acceleration(ax_hw, ay_hw, t[i])
 """
+# Ten times the samples: a loop that no machine finishes within a few seconds.
+_SAMPLED_IN_A_LONGER_LOOP = _SAMPLED_IN_A_LOOP.replace("30001", "300001")
 
 
 # --- One named mistake each, beyond those in WRONG below (which name theirs too). -------------
@@ -707,8 +709,9 @@ FAILING = {
         Mutant(
             "stretch-sampled-in-a-loop-short-limits",
             "ex3",
-            "the same, graded with a 1 s cell limit (4 s for the 3.3 cell)",
-            ((_SAMPLED, _SAMPLED_IN_A_LOOP),),
+            "the same loop over ten times the samples, graded with a 1 s cell limit (4 s for "
+            "the 3.3 cell): it runs out of time on any machine",
+            ((_SAMPLED, _SAMPLED_IN_A_LONGER_LOOP),),
             ("3.3",),
         ),
     )
