@@ -142,3 +142,8 @@ def test_stored_values_drop_rounding_residue_but_keep_small_answers():
         -0.00296296296296,
     ]
     assert rounded(True) is True and rounded(2.5e-17) == 2.5e-17  # a number is its own scale
+
+
+def test_the_place_of_the_largest_error_in_a_matrix_reads_as_plain_numbers():
+    o = compare_array(np.zeros((3, 4)), np.eye(3, 4), Tol(1e-9, 1e-9))
+    assert "at index [0, 0]" in o.problem and "int64" not in o.problem

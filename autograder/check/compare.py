@@ -283,7 +283,8 @@ def compare_array(got, expected, tol: Tol, *, reveal: bool = True) -> Outcome:
         out.passed, out.status = True, "ok"
         return out
     i = np.unravel_index(int(np.argmax(err - allowed)), err.shape) if err.ndim else ()
-    at = f" at index {list(i) if len(i) > 1 else i[0]}" if err.ndim else ""
+    index = [int(k) for k in i]  # plain ints: numpy 2 prints np.int64(9) otherwise
+    at = f" at index {index if len(index) > 1 else index[0]}" if err.ndim else ""
     out.problem = f"largest error {fmt(float(err[i]), 3)}{at} (allowed {fmt(float(allowed[i]), 3)})"
     if not reveal:
         out.problem = "not within the tolerance of the expected answer"
