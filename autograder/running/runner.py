@@ -377,8 +377,11 @@ class _Pass:
                 if run.status == "timeout" and not self._responsive(client, nb, n):
                     run.status = "unresponsive"
                     return runs, i, False
-                # No process of the sandbox outlives the cell that started it.
-                if self.box.tasks(pgid) >= self.limits.processes and not run.limit:
+                # No process of the sandbox outlives the cell that started it. A cell that ran
+                # out of time with its processes at their limit (forks failing in a loop) is
+                # charged with the processes: that is what it was stuck on.
+                full = self.box.tasks(pgid) >= self.limits.processes
+                if full and run.limit in ("", "cell_time"):
                     run.limit = "processes"
                 self.box.kill_strays(km.provisioner.pid)
             return runs, None, False
