@@ -514,6 +514,28 @@ def test_a_small_fork_bomb_stops_at_the_process_limit_and_its_processes_are_kill
     assert leftovers == []
 
 
+@needs_root
+def test_a_cell_stuck_at_the_process_limit_is_charged_with_it_when_the_watchdog_looks_too_late(
+    monkeypatch,
+):
+    # On a busy machine the watchdog may not look before the cell's time is up; the interrupt
+    # then ends the forks. What the cell was stuck on is counted before the interrupt.
+    monkeypatch.setattr(sandbox.Watchdog, "PERIOD", 3600)
+    cells = [
+        "import os, signal, time\n"
+        "for i in range(100):\n"
+        "    try:\n        pid = os.fork()\n    except OSError:\n        break\n"
+        "    if pid == 0:  # the interrupt ends it\n"
+        "        signal.signal(signal.SIGINT, signal.SIG_DFL)\n"
+        "        time.sleep(60)\n        os._exit(0)\n"
+        "while True:\n    time.sleep(0.01)",
+        "print('after')",
+    ]
+    ex = run(cells, processes=24, cell=3)
+    assert ex.runs[0].status in ("timeout", "unresponsive", "died")
+    assert ex.runs[0].limit == "processes"
+
+
 def _cmdline(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode().strip()

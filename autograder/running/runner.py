@@ -151,11 +151,16 @@ IOPUB_WAIT, INTERRUPTED_IOPUB_WAIT = 2, 8
 class _Client(NotebookClient):
     """nbclient that keeps streams and errors in bounded sinks instead of the notebook."""
 
+    #: Called when a cell runs out of time, before the interrupt changes what it was doing.
+    before_interrupt = None
+
     def setup_sinks(self, sinks: dict[int, _Sink]) -> None:
         self.sinks = sinks
 
     async def _async_handle_timeout(self, timeout, cell=None):
         self.iopub_timeout = INTERRUPTED_IOPUB_WAIT  # until the next cell starts
+        if self.before_interrupt is not None:
+            self.before_interrupt()
         return await super()._async_handle_timeout(timeout, cell)
 
     def output(self, outs, msg, display_id, cell_index):
@@ -295,6 +300,16 @@ class _Pass:
         pgid = km.provisioner.pgid or km.provisioner.pid
         watchdog = sandbox.Watchdog(self.box, pgid, deadline)
         watchdog.start()
+        # Cells that ran out of time with their processes at the limit (forks failing in a
+        # loop): that is what they were stuck on. Counted before the interrupt ends the forks,
+        # since on a busy machine the watchdog may not have looked in time.
+        at_limit: set[int] = set()
+
+        def count_processes():
+            if self.box.tasks(pgid) >= self.limits.processes:
+                at_limit.add(watchdog.current)
+
+        client.before_interrupt = count_processes
         runs: list[CellRun] = []
         keep, cap = self.limits.kept_output, self.limits.output * 2**20
         try:
@@ -345,7 +360,7 @@ class _Pass:
                 except CellTimeoutError:
                     # Only raised when even the interrupt got no answer.
                     run = CellRun(i, "unresponsive", seconds=time.monotonic() - t0)
-                    run.limit = watchdog.tripped or "cell_time"
+                    run.limit = watchdog.tripped or ("processes" if i in at_limit else "cell_time")
                     runs.append(run)
                     return runs, i, run.limit == "notebook_time"
                 except Exception as exc:  # messages the client cannot read
@@ -376,11 +391,12 @@ class _Pass:
                 runs.append(run)
                 if run.status == "timeout" and not self._responsive(client, nb, n):
                     run.status = "unresponsive"
+                    if i in at_limit:
+                        run.limit = "processes"
                     return runs, i, False
-                # No process of the sandbox outlives the cell that started it. A cell that ran
-                # out of time with its processes at their limit (forks failing in a loop) is
-                # charged with the processes: that is what it was stuck on.
-                full = self.box.tasks(pgid) >= self.limits.processes
+                # No process of the sandbox outlives the cell that started it. One that leaves
+                # them at their limit is charged with it.
+                full = i in at_limit or self.box.tasks(pgid) >= self.limits.processes
                 if full and run.limit in ("", "cell_time"):
                     run.limit = "processes"
                 self.box.kill_strays(km.provisioner.pid)
