@@ -9,6 +9,7 @@ ipympl's own handler, each draw sending its changed pixels as in JupyterLab.
 from __future__ import annotations
 
 import asyncio
+import copy
 import gc
 import time
 
@@ -37,8 +38,7 @@ def update_times(fig: InteractiveFigure, n: int = 30):
         inplace.append(t1 - t0)
         # the baseline: what a naive figure does on every change
         t0 = time.perf_counter()
-        fresh = type(fig).__new__(type(fig))
-        fresh.controls = fig.controls
+        fresh = copy.copy(fig)  # the same state; build() gives it artists of its own
         frame = fresh.model(**params)
         fresh.fig = new_figure(*fig.size)
         fresh.build(frame)

@@ -23,6 +23,9 @@ def test_refit_adds_headroom_on_the_side_the_data_left_by():
     lo, hi = hold_limits((0, 10), -2, 8)
     assert lo <= -4.5 and hi == 8  # room below, none above
     assert hold_limits((0.45, 0.55), 0.0, 1.0)[0] == 0.0  # no room across zero
+    lo, hi = hold_limits((-2, 2), -2.2, 2.2)  # a symmetric axis growing: room on both sides
+    assert lo == -hi and hi >= 2.2 + 0.125 * 4.4
+    assert hold_limits((lo, hi), -2.6, 2.6) == (lo, hi)  # and the next growth fits in it
 
 
 @given(

@@ -10,6 +10,10 @@ changes, it draws the whole figure again and re-learns; so it does after any dra
 make itself (a savefig, a static-site frame), since that draw hid which artists changed. The
 picture is a full draw's, up to rounding on a few anti-aliased edge pixels (tests compare).
 
+Still artists that matplotlib draws above a moving one (legends, mostly: their text is the
+costliest thing in a frame) are drawn again only where something moving comes near them;
+elsewhere their pixels are copied from a picture of the still parts taken with them.
+
 The same works on an ipympl canvas (an Agg canvas underneath): :meth:`Blitter.draw` updates its
 pixels, and the canvas' ``blit()`` sends the changed ones to the page.
 """
@@ -19,6 +23,7 @@ from __future__ import annotations
 import io
 from operator import methodcaller
 
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.axis import Axis
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -26,6 +31,32 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 _zorder = methodcaller("get_zorder")
+#: Pixels added around an artist's extent for anti-aliasing, on top of its line width.
+_PAD = 2
+
+
+def _pixel_box(artist, renderer, height: int, width: int):
+    """The canvas rows and columns ``(r0, r1, c0, c1)`` that ``artist`` may paint (its window
+    extent, padded), ``()`` if it paints nothing, or None if its extent is unknown."""
+    try:
+        box = artist.get_window_extent(renderer)
+    except Exception:  # an artist without a usable extent: assume it may paint anywhere
+        return None
+    x0, y0, x1, y1 = box.extents
+    if not (x1 >= x0 and y1 >= y0):  # empty (a line without data)
+        return ()
+    if not all(np.isfinite([x0, y0, x1, y1])):
+        return None
+    lw = getattr(artist, "get_linewidth", lambda: 0)()
+    lw = float(np.max(lw)) if np.size(lw) else 0.0
+    pad = _PAD + lw * renderer.dpi / 72
+    r0, r1 = int(np.floor(height - y1 - pad)), int(np.ceil(height - y0 + pad))
+    c0, c1 = int(np.floor(x0 - pad)), int(np.ceil(x1 + pad))
+    return max(r0, 0), min(r1, height), max(c0, 0), min(c1, width)
+
+
+def _meet(a: tuple, b: tuple) -> bool:
+    return bool(a and b) and a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
 
 
 def encode_png(canvas) -> bytes:
@@ -73,6 +104,8 @@ class Blitter:
         self._moving: set = set()  # every artist seen changed so far
         self._overlay: list = []  # drawn over the background, in matplotlib's order
         self._background = None
+        self._covers: dict = {}  # still overlay artist -> its pixel box in self._still_picture
+        self._still_picture = None
         self._key = None
         self._drawing = False
         self.full_draws = self.fast_draws = 0
@@ -148,8 +181,54 @@ class Blitter:
             for a in overlay:
                 a.set_animated(False)
         self._overlay = overlay
+        self._plan_covers(overlay)
         for a in overlay:
             self.fig.draw_artist(a)
+
+    def _plan_covers(self, overlay: list) -> None:
+        """Take the picture of the background with the still overlay artists drawn on it, and
+        their pixel boxes: where nothing moving comes near, their pixels are copied from it."""
+        self._covers, self._still_picture = {}, None
+        still = [a for a in overlay if a not in self._moving and a.get_visible()]
+        if not still:
+            return
+        renderer = self.fig.canvas.get_renderer()
+        h, w = int(renderer.height), int(renderer.width)
+        boxes = {a: _pixel_box(a, renderer, h, w) for a in still}
+        if any(b is None for b in boxes.values()):
+            return  # one might paint anywhere: draw them all, every time
+        for a in still:
+            self.fig.draw_artist(a)
+        self._still_picture = np.array(self.fig.canvas.buffer_rgba())
+        self._covers = {a: b for a, b in boxes.items() if b}
+        self.fig.canvas.restore_region(self._background)
+
+    def _draw_overlay(self) -> None:
+        """The fast path: over the restored background, the moving artists and every still one
+        they come near, in matplotlib's order; the other still ones copied from the picture."""
+        cached = dict(self._covers)
+        if cached:
+            renderer = self.fig.canvas.get_renderer()
+            h, w = int(renderer.height), int(renderer.width)
+            near = []  # boxes of what is drawn: a still artist meeting one is drawn too
+            for a in self._overlay:
+                if a in self._moving and a.get_visible():
+                    box = _pixel_box(a, renderer, h, w)
+                    near.append((0, h, 0, w) if box is None else box)
+            grew = True
+            while grew:  # until no copied artist meets a drawn one
+                grew = False
+                for a, box in list(cached.items()):
+                    if any(_meet(box, b) for b in near):
+                        del cached[a]
+                        near.append(box)
+                        grew = True
+            pixels = np.asarray(self.fig.canvas.buffer_rgba())
+            for r0, r1, c0, c1 in cached.values():
+                pixels[r0:r1, c0:c1] = self._still_picture[r0:r1, c0:c1]
+        for a in self._overlay:
+            if a not in cached:
+                self.fig.draw_artist(a)
 
     def render(self) -> bytes:
         """Draw the figure as it now is and return it as PNG bytes."""
@@ -170,8 +249,7 @@ class Blitter:
         if self._background is not None and fresh:
             self.fast_draws += 1
             self.fig.canvas.restore_region(self._background)
-            for a in self._overlay:
-                self.fig.draw_artist(a)
+            self._draw_overlay()
         else:
             self._draw_all()
         for a in tracked:  # an empty text or hidden artist is never drawn, so never un-staled

@@ -233,10 +233,17 @@ class InteractivePlanner(InteractiveFigure):
         vmax, wmax = f["v_max"], f["omega_max"]
         peak_V = np.nanmax(f["V"]) if has_plan else 0.0
         peak_w = np.nanmax(np.abs(f["omega"])) if has_plan and np.isfinite(f["omega"]).any() else 0
-        # Keep the limit in view, but do not let a huge spike flatten everything else.
-        hold_view(self.ax_V, y=(0, 1.15 * min(max(peak_V, 1.2 * vmax), 4 * vmax)))
-        top = 1.15 * min(max(peak_w, 1.2 * wmax), 4 * wmax)
-        hold_view(self.ax_w, y=(-top, top))
+        # Keep the limit in view, but do not let a huge spike flatten everything else. A drag
+        # that outgrows a view takes it to that ceiling at once: one re-layout, not one a step.
+        top_V = 1.15 * min(max(peak_V, 1.2 * vmax), 4 * vmax)
+        top_w = 1.15 * min(max(peak_w, 1.2 * wmax), 4 * wmax)
+        if self.dragging:
+            if top_V > self.ax_V.get_ylim()[1]:
+                top_V = 1.15 * 4 * vmax
+            if top_w > self.ax_w.get_ylim()[1]:
+                top_w = 1.15 * 4 * wmax
+        hold_view(self.ax_V, y=(0, top_V))
+        hold_view(self.ax_w, y=(-top_w, top_w))
 
     # -- readout ----------------------------------------------------------------------------
     def readout_html(self, f):

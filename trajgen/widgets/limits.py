@@ -36,10 +36,10 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
 
     The current limits are kept while they contain ``[lo, hi]`` and the data span at least
     ``fill`` of them. Otherwise ``[lo, hi]`` is widened by :data:`HEADROOM` on the side the
-    data left the current limits by, if only one (and not across zero), then outward to multiples of
-    a round step (a tenth of the span, rounded up to 1, 2, 2.5 or 5 times a power of ten). The
-    data then fill at least 1 / (1.25 + 0.5) = 0.57 of the new limits, so a refit is never
-    followed by another until the data change again.
+    data grew past the current limits, or by half of it on each side if both (and not across
+    zero), then outward to multiples of a round step (a tenth of the span, rounded up to 1, 2,
+    2.5 or 5 times a power of ten). The data then fill at least 1 / (1.25 + 0.5) = 0.57 of the
+    new limits, so a refit is never followed by another until the data change again.
     """
     lo, hi = float(lo), float(hi)
     if not hi > lo:
@@ -48,11 +48,15 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
     if c0 <= lo and hi <= c1 and hi - lo >= fill * (c1 - c0):
         return c0, c1
     room = HEADROOM * (hi - lo)
-    # room only for data that left by one side (a drag; leaving by both is a jump), and never
-    # across zero: a speed that is never negative gets no negative axis
-    if hi > c1 and lo >= c0:
+    # room on the side the data grew past (a drag), half on each if past both (a symmetric
+    # turn-rate axis), and never across zero: a speed that is never negative gets no negative
+    # axis
+    grew_hi, grew_lo = hi > c1, lo < c0
+    if grew_hi and grew_lo:
+        room /= 2
+    if grew_hi:
         hi = min(hi + room, 0.0) if hi <= 0 else hi + room
-    elif lo < c0 and hi <= c1:
+    if grew_lo:
         lo = max(lo - room, 0.0) if lo >= 0 else lo - room
     step = _round_step((hi - lo) / 10)
     # min/max: a multiple of the step may round to just inside the data (17 * 0.2 > 3.4)
