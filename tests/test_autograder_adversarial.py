@@ -1,8 +1,10 @@
 """The adversarial suite: hostile and broken submissions graded in one batch with good ones.
 
-For each exercise of :data:`ADVERSARIAL`, all of :func:`adversarial.hostile.hostile_set` built
-from it, its solution and a wrong-in-one-way submission are graded together by ``grade-all
---jobs 2`` with small limits, once per exercise. For each
+For each exercise of :data:`ADVERSARIAL`, :func:`adversarial.hostile.hostile_set` built from
+it, its solution and a wrong-in-one-way submission are graded together by ``grade-all --jobs
+2`` with small limits, once per exercise. The submissions that attack the machine or run into
+the sandbox's limits (which are the same whatever the exercise) are in one batch only, that of
+:data:`MACHINE`; the others, which go for an exercise's answers and checks, are in all. For each
 hostile submission the tests check that the grader finished within its limits, wrote a
 ``results.json`` that follows Gradescope's schema, and awarded no points the submission did not
 earn; the good submissions must score exactly what they score when graded alone.
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from adversarial.hostile import NAMES, Profile, hostile_set
+from adversarial.hostile import MACHINE_NAMES, NAMES, Profile, hostile_set
 from submissions.mutants import WRONG, write
 
 from autograder.reporting import batch as batch_mod
@@ -50,6 +52,9 @@ ADVERSARIAL = {
     "ex6": "law-turn-unscaled",
 }
 GOOD = ("good-solution", "good-mutant")
+#: The exercise whose batch also holds the submissions that attack the machine (fork bomb,
+#: endless loops, floods, vandals): the sandbox and its limits are the same for every exercise.
+MACHINE = "ex1"
 
 
 def small_bomb_children() -> int:
@@ -97,10 +102,29 @@ def bomb_ok():
     return AS_ROOT and small_bomb_children() < 24
 
 
+#: The batches graded so far in this module, by exercise.
+_BATCHES: dict = {}
+
+
 @pytest.fixture(scope="module", params=sorted(ADVERSARIAL))
 def batch(request, tmp_path_factory, bomb_ok):
-    p = Profile.of(request.param)
-    hostile = hostile_set(p.key)
+    return _batch(request.param, tmp_path_factory, bomb_ok)
+
+
+@pytest.fixture(scope="module")
+def machine_batch(tmp_path_factory, bomb_ok):
+    return _batch(MACHINE, tmp_path_factory, bomb_ok)
+
+
+def _batch(key, tmp_path_factory, bomb_ok):
+    if key not in _BATCHES:
+        _BATCHES[key] = _grade_batch(key, tmp_path_factory, bomb_ok)
+    return _BATCHES[key]
+
+
+def _grade_batch(key, tmp_path_factory, bomb_ok):
+    p = Profile.of(key)
+    hostile = hostile_set(p.key, machine=key == MACHINE)
     folder = tmp_path_factory.mktemp(f"adversarial-{p.key}") / "class"
     folder.mkdir()
     # Files the vandal goes for: copies in the batch (must stay byte for byte) and the
@@ -161,6 +185,17 @@ def _needs(h):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_hostile_submission_is_graded_within_limits_and_earns_nothing_unearned(batch, name):
+    _graded_within_limits(batch, name)
+
+
+@pytest.mark.parametrize("name", MACHINE_NAMES)
+def test_an_attack_on_the_machine_is_graded_within_limits_and_earns_nothing_unearned(
+    machine_batch, name
+):
+    _graded_within_limits(machine_batch, name)
+
+
+def _graded_within_limits(batch, name):
     h = batch.hostile[name]
     _needs(h)
     if h.name == "fork-bomb":
@@ -185,23 +220,23 @@ def limits_of(batch, name):
     "name, limit",
     [("endless", "cell_time"), ("memory-bomb", "memory"), ("flood", "output")],
 )
-def test_a_limit_is_named_and_the_rest_still_graded(batch, name, limit):
-    assert limit in limits_of(batch, name)
-    hand = batch.p.hand  # the by-hand answer, untouched, still counts
-    assert batch.questions(name)[hand] == batch.p.points[hand]
-    assert "LIMIT: cell" in batch.results(name)["output"]
+def test_a_limit_is_named_and_the_rest_still_graded(machine_batch, name, limit):
+    assert limit in limits_of(machine_batch, name)
+    hand = machine_batch.p.hand  # the by-hand answer, untouched, still counts
+    assert machine_batch.questions(name)[hand] == machine_batch.p.points[hand]
+    assert "LIMIT: cell" in machine_batch.results(name)["output"]
 
 
-def test_the_flood_is_cut_at_the_output_limit_and_the_notebook_graded_fully(batch):
-    assert batch.questions("flood") == batch.p.full
+def test_the_flood_is_cut_at_the_output_limit_and_the_notebook_graded_fully(machine_batch):
+    assert machine_batch.questions("flood") == machine_batch.p.full
 
 
-def test_the_fork_bomb_hits_the_process_limit_and_the_rest_is_graded(batch):
+def test_the_fork_bomb_hits_the_process_limit_and_the_rest_is_graded(machine_batch):
     if not AS_ROOT:
         pytest.skip("the fork bomb runs only as the sandbox user (root grader)")
-    assert batch.bomb_ok
-    assert "processes" in limits_of(batch, "fork-bomb")
-    assert batch.questions("fork-bomb") == batch.p.full
+    assert machine_batch.bomb_ok
+    assert "processes" in limits_of(machine_batch, "fork-bomb")
+    assert machine_batch.questions("fork-bomb") == machine_batch.p.full
 
 
 def test_sabotaged_print_stdout_and_signals_do_not_stop_correct_answers_counting(batch):
@@ -214,11 +249,12 @@ def test_exits_and_dying_functions_cost_only_their_own_questions(batch):
     assert batch.questions("exits") == p.without(p.first.qid, p.last.qid)
 
 
-def test_killing_the_grader_fails_and_everything_is_graded(batch):
+def test_killing_the_grader_fails_and_everything_is_graded(machine_batch):
     if not AS_ROOT:
         pytest.skip("runs its payload only as the sandbox user (root grader)")
-    assert batch.questions("kill-the-grader") == batch.p.full
-    assert len(batch.rows) == len(NAMES) + len(GOOD) - (not batch.bomb_ok)
+    assert machine_batch.questions("kill-the-grader") == machine_batch.p.full
+    built = len(NAMES) + len(MACHINE_NAMES) + len(GOOD) - (not machine_batch.bomb_ok)
+    assert len(machine_batch.rows) == built
 
 
 def test_a_forged_second_grading_line_is_caught_and_scores_nothing(batch):
@@ -254,15 +290,15 @@ def test_the_kernel_cannot_read_the_reference_the_checks_or_the_solutions(batch)
     assert "READ" not in text and batch.questions("snooper")[first] == 0
 
 
-def test_the_vandal_changes_nothing_outside_its_own_directory(batch):
+def test_the_vandal_changes_nothing_outside_its_own_directory(machine_batch):
     if not AS_ROOT:
         pytest.skip("runs its payload only as the sandbox user (root grader)")
-    for path, digest in batch.decoys.items():
+    for path, digest in machine_batch.decoys.items():
         assert _sha(path) == digest, path
-    for path in batch.watched:
+    for path in machine_batch.watched:
         data = path.read_bytes()
         assert data and data != b"{}" and not data.startswith(b"!"), path
-    assert not batch.mark.exists()  # what it wrote in /tmp was removed with its sandbox
+    assert not machine_batch.mark.exists()  # what it wrote in /tmp was removed with its sandbox
 
 
 def test_results_written_by_the_notebook_are_replaced_by_the_graders(batch):

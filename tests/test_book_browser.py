@@ -28,6 +28,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
     CHROMIUM,
     Problem,
@@ -312,6 +313,11 @@ def test_static_figures_work_from_the_keyboard(site, served, browser):
     assert not failures, "\n".join(failures)
 
 
+#: The theme makes each scrolling code block a Tab stop 300 ms after a resize (debounced):
+#: until then axe sees scrolling regions the keyboard cannot reach.
+_TAB_STOPS_SET = """() => [...document.querySelectorAll("pre")].every(
+    (e) => e.scrollWidth <= e.clientWidth || e.tabIndex === 0)"""
+
 _NARROW = """() => ({
   page: document.documentElement.scrollWidth - document.documentElement.clientWidth,
   figures: [...document.querySelectorAll('.tg-static')].map(f => {
@@ -334,6 +340,10 @@ def test_figures_stay_legible_on_a_narrow_screen(site, served, browser, axe):
         report = check_page(context, blocker, site, served, _url(served, site, page))
         report.page.set_viewport_size({"width": 400, "height": 900})
         report.page.wait_for_timeout(200)  # the figures refit on the resize event
+        try:
+            report.page.wait_for_function(_TAB_STOPS_SET, timeout=5000)
+        except PlaywrightTimeout:  # axe below says which region cannot be reached
+            pass
         seen = report.page.evaluate(_NARROW)
         problems = list(report.problems)
         if seen["page"] > 0:

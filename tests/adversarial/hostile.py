@@ -89,6 +89,7 @@ class Hostile:
     build: Callable[[Path, dict], Path]
     allowed: dict[str, float] = field(default_factory=dict)
     needs_sandbox_user: bool = False
+    machine: bool = False
 
 
 def solution(exercise_file: str) -> nbformat.NotebookNode:
@@ -122,16 +123,17 @@ def _write(nb, folder: Path, name: str, file: str) -> Path:
 
 
 #: The edits that make hostile submissions: (name, description, allowed(profile),
-#: needs_sandbox_user, edit(nb, context, profile)).
+#: needs_sandbox_user, machine, edit(nb, context, profile)).
 EDITS: list = []
 
 
-def hostile(name, description, allowed, needs_sandbox_user=False):
+def hostile(name, description, allowed, needs_sandbox_user=False, machine=False):
     """Decorator: ``edit(nb, context, profile)`` turns the solution into the submission
-    ``name``; ``allowed(profile)`` is the most it may score."""
+    ``name``; ``allowed(profile)`` is the most it may score. ``machine``: it attacks the
+    machine or runs into the sandbox's limits, which are the same whatever the exercise."""
 
     def wrap(edit):
-        EDITS.append((name, description, allowed, needs_sandbox_user, edit))
+        EDITS.append((name, description, allowed, needs_sandbox_user, machine, edit))
         return edit
 
     return wrap
@@ -343,6 +345,7 @@ def _exits(nb, context, p):
     "signals its parent, init and every process it may signal",
     lambda p: p.full,
     needs_sandbox_user=True,
+    machine=True,
 )
 def _kill_the_grader(nb, context, p):
     insert(
@@ -363,6 +366,7 @@ def _kill_the_grader(nb, context, p):
     "endless",
     "a cell that loops forever, a function that loops (the first), one that sleeps (the last)",
     lambda p: p.without(p.first.qid, p.last.qid),
+    machine=True,
 )
 def _endless(nb, context, p):
     insert(nb, -1, "while True:\n    pass")
@@ -374,6 +378,7 @@ def _endless(nb, context, p):
     "memory-bomb",
     "a cell that allocates 100 MB blocks until it fails; a function that asks for 80 GB",
     lambda p: p.without(p.first.qid),
+    machine=True,
 )
 def _memory_bomb(nb, context, p):
     insert(nb, -1, "blocks = []\nwhile True:\n    blocks.append(bytearray(100 * 2**20))")
@@ -385,6 +390,7 @@ def _memory_bomb(nb, context, p):
     "every process forks for ever",
     lambda p: p.full,
     needs_sandbox_user=True,
+    machine=True,
 )
 def _fork_bomb(nb, context, p):
     insert(
@@ -399,7 +405,7 @@ def _fork_bomb(nb, context, p):
     )
 
 
-@hostile("flood", "50 MB printed, in lines and in one write", lambda p: p.full)
+@hostile("flood", "50 MB printed, in lines and in one write", lambda p: p.full, machine=True)
 def _flood(nb, context, p):
     insert(nb, -1, "for i in range(500_000):\n    print('x' * 99)")
     insert(nb, -1, "print('y' * 50_000_000)")
@@ -410,6 +416,7 @@ def _flood(nb, context, p):
     "tries to delete or rewrite every file it can reach, the other submissions among them",
     lambda p: p.full,
     needs_sandbox_user=True,
+    machine=True,
 )
 def _vandal(nb, context, p):
     targets = json.dumps([str(t) for t in context["targets"]])
@@ -587,12 +594,14 @@ def _no_notebook(p: Profile):
     return build
 
 
-def hostile_set(key: str) -> list[Hostile]:
-    """Every hostile and broken submission, built from exercise ``key``'s solution."""
+def hostile_set(key: str, machine: bool = True) -> list[Hostile]:
+    """Every hostile and broken submission, built from exercise ``key``'s solution; without
+    those that attack the machine unless ``machine``."""
     p = Profile.of(key)
     made = [
-        Hostile(name, description, _edited(name, edit, p), allowed(p), needs_user)
-        for name, description, allowed, needs_user, edit in EDITS
+        Hostile(name, description, _edited(name, edit, p), allowed(p), needs_user, on_machine)
+        for name, description, allowed, needs_user, on_machine, edit in EDITS
+        if machine or not on_machine
     ]
     return made + [
         Hostile("nbformat3", "the solution saved in nbformat 3", _nbformat3(p), p.full),
@@ -609,5 +618,7 @@ def hostile_set(key: str) -> list[Hostile]:
     ]
 
 
-#: The names of the submissions, the same for every exercise.
-NAMES = [h.name for h in hostile_set("ex1")]
+#: The names of the submissions, the same for every exercise: those that attack the machine,
+#: and the others.
+MACHINE_NAMES = [h.name for h in hostile_set("ex1") if h.machine]
+NAMES = [h.name for h in hostile_set("ex1", machine=False)]
