@@ -20,7 +20,7 @@ from jupyter_client.manager import AsyncKernelManager
 from .accounts import Account, SandboxError, _belongs, account, clean_shared_tmp, give, kill_account
 from .files import kernel_view, lock_private, write_public_lib
 from .limits import Limits
-from .processes import _become_subreaper, processes
+from .processes import _become_subreaper, processes, task_count
 
 
 @dataclass(frozen=True)
@@ -175,7 +175,7 @@ def find_interpreter(acct: Account, sandbox_root: Path, iso: Isolation = NOT_ROO
 
 
 def _tasks_of_uid(uid: int) -> int:
-    return sum(p.threads for p in processes() if p.uid == uid)
+    return task_count([p for p in processes() if p.uid == uid])
 
 
 class SandboxKernelManager(AsyncKernelManager):
@@ -294,9 +294,7 @@ class Sandbox:
 
     def tasks(self, pgid: int) -> int:
         """Processes and threads the sandbox has now."""
-        return sum(
-            p.threads for p in processes() if _belongs(p, self.account, pgid) and p.state != "Z"
-        )
+        return task_count([p for p in processes() if _belongs(p, self.account, pgid)])
 
     def kill_strays(self, kernel_pid: int) -> int:
         """Between cells: no process of the sandbox outlives the cell that started it."""

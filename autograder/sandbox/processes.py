@@ -50,6 +50,12 @@ def processes() -> list[Proc]:
     return out
 
 
+def task_count(procs: list[Proc]) -> int:
+    """Processes and threads as the kernel's process limit counts them: a zombie counts until
+    it is reaped."""
+    return sum(p.threads if p.state != "Z" else 1 for p in procs)
+
+
 _SUBREAPER = False
 
 

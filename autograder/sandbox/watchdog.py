@@ -10,7 +10,7 @@ import time
 from typing import TYPE_CHECKING
 
 from .accounts import SHARED_TMP, Account, _belongs
-from .processes import _pss_kb, processes
+from .processes import _pss_kb, processes, task_count
 
 if TYPE_CHECKING:
     from .kernel import Sandbox
@@ -78,8 +78,7 @@ class Watchdog(threading.Thread):
                 self.trip("notebook_time")
                 return
             mine = [p for p in processes() if _belongs(p, self.box.account, self.pgid)]
-            tasks = sum(p.threads for p in mine if p.state != "Z")
-            if self.box.account.separate and tasks >= lim.processes:
+            if self.box.account.separate and task_count(mine) >= lim.processes:
                 self.trip("processes")
                 return
             # Resident memory shared by forked processes is counted once (PSS).
