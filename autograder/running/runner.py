@@ -376,6 +376,8 @@ class _Pass:
                     return runs, i, False
                 run = self._record(i, sinks[i], time.monotonic() - t0)
                 run.limit = _limit_of(run)
+                if i in at_limit and run.limit in ("", "cell_time"):
+                    run.limit = "processes"
                 if _asks_exit(self.replies.get(i, {})):
                     # The kernel stops a moment later, in whichever cell runs next: charge this one.
                     run.status, run.cause = "died", "it called exit(), which stops the kernel"
@@ -391,12 +393,10 @@ class _Pass:
                 runs.append(run)
                 if run.status == "timeout" and not self._responsive(client, nb, n):
                     run.status = "unresponsive"
-                    if i in at_limit:
-                        run.limit = "processes"
                     return runs, i, False
                 # No process of the sandbox outlives the cell that started it. One that leaves
                 # them at their limit is charged with it.
-                full = i in at_limit or self.box.tasks(pgid) >= self.limits.processes
+                full = self.box.tasks(pgid) >= self.limits.processes
                 if full and run.limit in ("", "cell_time"):
                     run.limit = "processes"
                 self.box.kill_strays(km.provisioner.pid)
