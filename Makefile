@@ -22,10 +22,12 @@ $(BIN)/uv:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet uv==$(UV_VERSION)
 
-# The lock's packages, then the course itself, editable and without resolving again.
+# The lock's packages, then the course itself, editable and without resolving again. Compiled to
+# bytecode as pip does (uv does not by default): where PYTHONDONTWRITEBYTECODE is set, as on these
+# machines, every kernel, server and command would otherwise compile its imports anew (seconds).
 $(STAMP): $(LOCK) pyproject.toml | $(UV_DEP)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(UV) pip install --quiet --python $(BIN)/python -r $(LOCK)
+	$(UV) pip install --quiet --compile-bytecode --python $(BIN)/python -r $(LOCK)
 	$(UV) pip install --quiet --python $(BIN)/python --no-deps -e .
 	@touch $@
 
@@ -100,7 +102,8 @@ LOWEST_TESTS := tests/test_polynomial.py tests/test_piecewise.py tests/test_flat
 	tests/test_autograder_generate.py tests/test_autograder_compare.py tests/test_autograder_check.py
 $(LOWEST)/.installed-stamp: pyproject.toml | $(UV_DEP)
 	@test -x $(LOWEST)/bin/python || $(PYTHON) -m venv $(LOWEST)
-	$(UV) pip install --quiet --python $(LOWEST)/bin/python --resolution lowest-direct -e ".[test]"
+	$(UV) pip install --quiet --compile-bytecode --python $(LOWEST)/bin/python \
+		--resolution lowest-direct -e ".[test]"
 	@touch $@
 
 test-lowest: $(LOWEST)/.installed-stamp

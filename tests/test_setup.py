@@ -216,6 +216,20 @@ def test_make_lab_in_a_fresh_clone_serves_lab_within_a_minute(tmp_path):
         ["make", "env", *args], cwd=clone, env=env, capture_output=True, text=True, timeout=600
     )
     assert made.returncode == 0, made.stdout[-3000:] + made.stderr[-3000:]
+    # Installed with its bytecode, as pip installs: where PYTHONDONTWRITEBYTECODE is set, every
+    # kernel and server would otherwise compile what it imports at each start.
+    probe = (
+        "import importlib.util as u, os, numpy, matplotlib.pyplot as m, jupyterlab as j;"
+        "print([p.__name__ for p in (numpy, m, j) if not os.path.isfile(u.cache_from_source("
+        "p.__file__))])"
+    )
+    compiled = subprocess.run(
+        [clone / ".venv" / "bin" / "python", "-c", probe],
+        env={**env, "PYTHONDONTWRITEBYTECODE": "1"},  # the probe itself writes none
+        capture_output=True,
+        text=True,
+    )
+    assert compiled.stdout.strip() == "[]", compiled.stdout + compiled.stderr
     lab = Served(["make", "lab", *args], clone, env, tmp_path / "make-lab.log")
     try:
         url = lab.url(within=LAB_WITHIN_S)  # a bound on the wait
