@@ -24,7 +24,7 @@ import json
 
 from PIL import Image
 
-from .base import png_data_url, render_png
+from .base import png_data_url
 
 #: Bytes of PNG data one figure's animation may take before frames are thinned out.
 FIGURE_BUDGET = 2_500_000
@@ -115,7 +115,17 @@ def compact_png(png: bytes, colours: int = PALETTE_COLOURS) -> bytes:
 
     Transparent pixels are composited on white first (the page background).
     """
-    rgba = Image.open(io.BytesIO(png)).convert("RGBA")
+    return _compact(Image.open(io.BytesIO(png)), colours)
+
+
+def compact_canvas(canvas, colours: int = PALETTE_COLOURS) -> bytes:
+    """What :func:`compact_png` makes of the canvas' pixels, read from its buffer directly."""
+    rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+    return _compact(rgba, colours)
+
+
+def _compact(image: Image.Image, colours: int) -> bytes:
+    rgba = image.convert("RGBA")
     white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
     rgb = Image.alpha_composite(white, rgba).convert("RGB")
     paletted = rgb.quantize(
@@ -176,7 +186,8 @@ def static_figure_html(figure) -> str:
     for value in values:
         frame = figure.model(**{**default, name: value})
         figure.update(frame)
-        pngs.append(compact_png(render_png(figure.fig)))
+        figure.blitter.draw()  # only what the sweep moves (the same picture as a full draw)
+        pngs.append(compact_canvas(figure.fig.canvas))
         labels.append(figure.static_label(value, frame))
         readouts.append(figure.readout_html(frame))
     figure.update(figure.model(**default))  # leave the figure as the controls say
