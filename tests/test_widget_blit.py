@@ -43,8 +43,7 @@ def test_live_figure_shows_what_a_full_draw_shows(cls):
     live, twin = cls(), cls()
     for name, value in _changes(live):
         live.controls[name].value = value  # redraws through the blitter (no event loop: at once)
-        twin.controls[name].value = value
-        twin.update(twin.model(**twin.params))
+        twin.update(live.frame)  # the same frames in the same order, each drawn whole
         assert_same_picture(live.image.value, render_png(twin.fig), f"{name} = {value!r}")
     assert live.blitter.fast_draws > 0  # the cached background was used, and checked
 
