@@ -255,61 +255,87 @@ def test_citations_read_as_authors_and_years(site):
     assert not keys, f"citation keys instead of authors and years: {sorted(set(keys))}"
 
 
-def test_every_page_is_clean_in_chromium_offline(site, served, browser, axe):
+#: What a visit of the student site finds: the checks a page gets, in the order they run on it.
+CHECKS = ("clean", "figures", "keyboard", "narrow")
+
+
+@pytest.fixture(scope="module")
+def visits(site, served, browser, axe) -> dict[str, dict]:
+    """Every page of the student site loaded once and checked as a reader meets it: clean
+    (:func:`check_page` with axe). A page with static figures is then worked in the same tab:
+    scrubbed and played, worked from the keyboard, and last narrowed to a phone's width. Each
+    check leaves the page as the next expects it (a figure paused, the focus anywhere).
+
+    ``{page: {"figures_in_html": n, check: (figures found, [Problem])}}``; a failing check
+    leaves a screenshot and log under test-artifacts/browser/ (prefixed by the check).
+    """
     context, blocker = browser
-    pages = pages_of(site)
-    assert (site / "index.html") in pages and len(pages) >= 4
-    failures = {}
-    for page in pages:
+    found = {}
+    for page in pages_of(site):
+        name = page.relative_to(site).as_posix()
+        expected = page.read_text(encoding="utf8").count('class="tg-static"')
         report = check_page(context, blocker, site, served, _url(served, site, page), axe)
         if report.local_bytes >= PAGE_LIMIT:
             weight = f"{report.local_bytes / MB:.1f} MB with all it loads"
             report.problems.append(Problem("page-weight", weight))
+        found[name] = {"figures_in_html": expected, "clean": (expected, list(report.problems))}
         if report.problems:
             _save_failure(report, site, page)
-            failures[page.relative_to(site).as_posix()] = [str(p) for p in report.problems]
+        live = report.problems  # where the page's console errors and exceptions go
+        if expected and report.page is not None:
+            for check, run in (
+                ("figures", check_figures),
+                ("keyboard", check_keyboard),
+                ("narrow", lambda p: _narrow(p, axe)),
+            ):
+                before = len(live)
+                try:
+                    n, problems = run(report.page)
+                except Exception as exc:  # one check failing to run is its problem, not all's
+                    n, problems = 0, [Problem(f"{check}-error", repr(exc))]
+                problems = live[before:] + problems  # what the page logged while worked
+                found[name][check] = (n, problems)
+                if problems:
+                    report.problems = problems
+                    _save_failure(report, site, page, prefix=f"{check}__")
         if report.page is not None:
             report.page.close()
-    assert not failures, "\n".join(
-        f"{name}:\n  " + "\n  ".join(problems) for name, problems in failures.items()
-    )
+    return found
 
 
-def test_static_figures_scrub_and_play(site, served, browser):
-    context, blocker = browser
-    pages = _figure_pages(site)
-    assert pages, "no page has a static figure (chapter 2 has the cubic explorer)"
-    failures, total = [], 0
-    for page in pages:
-        report = check_page(context, blocker, site, served, _url(served, site, page))
-        expected = page.read_text(encoding="utf8").count('class="tg-static"')
-        n, problems = check_figures(report.page)
-        total += n
+def _failures(visits: dict, check: str) -> list[str]:
+    return [
+        f"{name}: {p}" for name, seen in visits.items() if check in seen for p in seen[check][1]
+    ]
+
+
+def _figures_worked(visits: dict, check: str) -> int:
+    return sum(seen[check][0] for seen in visits.values() if check in seen)
+
+
+def test_every_page_is_clean_in_chromium_offline(site, visits):
+    assert "index.html" in visits and len(visits) >= 4
+    assert len(visits) == len(pages_of(site))
+    failures = _failures(visits, "clean")
+    assert not failures, "\n".join(failures)
+
+
+def test_static_figures_scrub_and_play(visits):
+    figure_pages = [name for name, seen in visits.items() if seen["figures_in_html"]]
+    assert figure_pages, "no page has a static figure (chapter 2 has the cubic explorer)"
+    failures = _failures(visits, "figures")
+    for name in figure_pages:
+        n, expected = visits[name].get("figures", (0, []))[0], visits[name]["figures_in_html"]
         if n != expected:
-            problems.append(Problem("figure-count", f"{n} in the browser, {expected} in the HTML"))
-        if problems:
-            report.problems.extend(problems)
-            _save_failure(report, site, page)
-            failures += [f"{page.name}: {p}" for p in problems]
-        report.page.close()
-    assert total >= 1
-    assert not failures, "\n".join(map(str, failures))
+            failures.append(f"{name}: [figure-count] {n} in the browser, {expected} in the HTML")
+    assert _figures_worked(visits, "figures") >= 1
+    assert not failures, "\n".join(failures)
 
 
-def test_static_figures_work_from_the_keyboard(site, served, browser):
+def test_static_figures_work_from_the_keyboard(visits):
     """Tab reaches every figure (focus ring visible), an arrow key moves it, Space plays it."""
-    context, blocker = browser
-    failures, total = [], 0
-    for page in _figure_pages(site):
-        report = check_page(context, blocker, site, served, _url(served, site, page))
-        n, problems = check_keyboard(report.page)
-        total += n
-        if problems:
-            report.problems.extend(problems)
-            _save_failure(report, site, page, prefix="keyboard__")
-            failures += [f"{page.name}: {p}" for p in problems]
-        report.page.close()
-    assert total >= 10  # every chapter with a figure
+    assert _figures_worked(visits, "keyboard") >= 10  # every chapter with a figure
+    failures = _failures(visits, "keyboard")
     assert not failures, "\n".join(failures)
 
 
@@ -328,41 +354,37 @@ _NARROW = """() => ({
 })"""
 
 
-def test_figures_stay_legible_on_a_narrow_screen(site, served, browser, axe):
+def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
+    """The page at 400 px wide (a phone): its figures checked, and axe run again there."""
+    page.set_viewport_size({"width": 400, "height": 900})
+    page.wait_for_timeout(200)  # the figures refit on the resize event
+    try:
+        page.wait_for_function(_TAB_STOPS_SET, timeout=5000)
+    except PlaywrightTimeout:  # axe below says which region cannot be reached
+        pass
+    seen = page.evaluate(_NARROW)
+    problems = []
+    if seen["page"] > 0:
+        problems.append(Problem("narrow-page", f"the page scrolls {seen['page']} px sideways"))
+    for fig in seen["figures"]:
+        if fig["shown"] < fig["natural"] - 1:
+            detail = f"{fig['id']}: shown {fig['shown']:.0f} px of {fig['natural']}"
+            problems.append(Problem("narrow-figure", detail))
+        if fig["scrolls"] and fig["tabindex"] != "0":
+            detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
+            problems.append(Problem("narrow-figure", detail))
+    problems.extend(check_accessibility(page, axe))
+    return len(seen["figures"]), problems
+
+
+def test_figures_stay_legible_on_a_narrow_screen(visits):
     """At 400 px (a phone) a figure keeps its own size and scrolls sideways in a focusable box.
 
     Scaled to the column, a two-panel figure's tick labels would be 5 px high. The page itself
     must not scroll sideways, and axe must find nothing serious there either.
     """
-    context, blocker = browser
-    failures, total = [], 0
-    for page in _figure_pages(site):
-        report = check_page(context, blocker, site, served, _url(served, site, page))
-        report.page.set_viewport_size({"width": 400, "height": 900})
-        report.page.wait_for_timeout(200)  # the figures refit on the resize event
-        try:
-            report.page.wait_for_function(_TAB_STOPS_SET, timeout=5000)
-        except PlaywrightTimeout:  # axe below says which region cannot be reached
-            pass
-        seen = report.page.evaluate(_NARROW)
-        problems = list(report.problems)
-        if seen["page"] > 0:
-            problems.append(Problem("narrow-page", f"the page scrolls {seen['page']} px sideways"))
-        for fig in seen["figures"]:
-            total += 1
-            if fig["shown"] < fig["natural"] - 1:
-                detail = f"{fig['id']}: shown {fig['shown']:.0f} px of {fig['natural']}"
-                problems.append(Problem("narrow-figure", detail))
-            if fig["scrolls"] and fig["tabindex"] != "0":
-                detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
-                problems.append(Problem("narrow-figure", detail))
-        problems.extend(check_accessibility(report.page, axe))
-        if problems:
-            report.problems = problems
-            _save_failure(report, site, page, prefix="narrow__")
-            failures += [f"{page.name}: {p}" for p in problems]
-        report.page.close()
-    assert total >= 10
+    assert _figures_worked(visits, "narrow") >= 10
+    failures = _failures(visits, "narrow")
     assert not failures, "\n".join(failures)
 
 
