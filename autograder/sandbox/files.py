@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import functools
 import importlib.machinery
 import os
 import shutil
@@ -138,6 +139,15 @@ KERNEL_PACKAGES = ("check", "exercises")
 def _imported_files(source: Path, where: Path) -> list[Path]:
     """Files of this package that the module ``source`` imports (read, not run), the module
     standing at ``where`` in the package."""
+    st = source.stat()
+    candidates = _import_candidates(source, where, st.st_mtime_ns, st.st_size)
+    return [c for c in candidates if c.is_file() and c.resolve().is_relative_to(PACKAGE)]
+
+
+@functools.cache
+def _import_candidates(source: Path, where: Path, _mtime_ns: int, _size: int) -> tuple:
+    """The files an import in ``source`` may name. Parsed once per version of the file (its
+    time and size are the key): a batch starts a kernel per notebook, with the same package."""
     out = []
     for node in ast.walk(ast.parse(source.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.level:
@@ -155,12 +165,11 @@ def _imported_files(source: Path, where: Path) -> list[Path]:
             continue
         for module in modules:
             target = base.joinpath(*[p for p in module.split(".") if p])
-            candidates = [target.with_suffix(".py"), target / "__init__.py"]
+            out += [target.with_suffix(".py"), target / "__init__.py"]
             if isinstance(node, ast.ImportFrom):  # the names may be submodules
                 for a in node.names:
-                    candidates += [target / f"{a.name}.py", target / a.name / "__init__.py"]
-            out += [c for c in candidates if c.is_file() and c.resolve().is_relative_to(PACKAGE)]
-    return out
+                    out += [target / f"{a.name}.py", target / a.name / "__init__.py"]
+    return tuple(out)
 
 
 def kernel_sources() -> dict[str, Path]:
