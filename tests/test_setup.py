@@ -176,7 +176,7 @@ def test_the_readme_gives_the_same_four_steps_for_powershell_and_bash():
     assert ps[0] == "py -m venv .venv" and sh[0] == "python3 -m venv .venv"
     for a, b in zip(ps[1:], sh[1:]):
         assert a.replace("\\Scripts\\", "/bin/") == b
-    assert "-r requirements.lock" in sh[1] and "--no-deps -e ." in sh[2]
+    assert "--no-deps -r requirements.lock" in sh[1] and "--no-deps -e ." in sh[2]
     assert sh[3] == f".venv/bin/jupyter lab --LabApp.default_url=/lab/tree/{FIRST_CHAPTER}"
 
 
