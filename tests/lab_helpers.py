@@ -677,8 +677,14 @@ class NotebookPage:
         raise AssertionError(f"figure never showed a picture: {state}")
 
     def settle(self, fig) -> dict:
-        """Wait until the kernel is idle and the figure has stopped changing."""
+        """Wait until the kernel is idle and the figure has stopped changing.
+
+        First a round trip through the kernel: the page's widget and mouse messages go on the
+        same channel, in order, so every event sent before has been handled (and its draw sent)
+        when it returns. On a busy machine the kernel may otherwise read idle before an event
+        reaches it, and the quiet time pass before its picture arrives."""
         self.wait_kernel_idle()
+        self.kernel_eval("pass")
         last, quiet_since = self.state(fig), time.monotonic()
         deadline = time.monotonic() + FIGURE_CHANGE_S
         while time.monotonic() < deadline:

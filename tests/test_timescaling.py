@@ -178,7 +178,9 @@ def test_pointwise_speed_slows_down_only_and_keeps_the_curvature(V, omega, v_max
     Vt, wt = pointwise_speed(V, omega, v_max, omega_max)
     assert np.all(Vt <= V) and np.all(Vt <= v_max * (1 + 1e-12))
     assert np.all(np.abs(wt) <= omega_max * (1 + 1e-12))
-    np.testing.assert_allclose(wt / Vt, omega / V, rtol=1e-12)  # the same curve
+    # The same curve. Absolute slack on the scale of the largest curvature allowed: a subnormal
+    # turn rate (hypothesis finds them) keeps too few digits for a relative tolerance alone.
+    np.testing.assert_allclose(wt / Vt, omega / V, rtol=1e-12, atol=1e-12 * omega_max / v_max)
     # It slows down no more than needed: at each point one of the three bounds is met.
     with np.errstate(over="ignore"):
         turning = np.where(omega != 0, omega_max * V / np.where(omega != 0, abs(omega), 1), np.inf)
