@@ -566,6 +566,7 @@ class NotebookPage:
         self._console = browser.console
         self._console_from = len(browser.console)
         self.focus = None  # the figure being worked, shown in a failure screenshot
+        self.unsettled = 0  # waits for a figure to rest that ran out of time
 
     @property
     def console(self) -> list[str]:
@@ -694,6 +695,8 @@ class NotebookPage:
                 last, quiet_since = now, time.monotonic()
             elif time.monotonic() - quiet_since >= SETTLE_QUIET_S:
                 break
+        else:  # still changing: the summary says so (a figure that never rests costs time)
+            self.unsettled += 1
         return last
 
     def wait_change(

@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import time
 from contextlib import contextmanager
 
 import pytest
@@ -76,11 +77,19 @@ def lab(request) -> Lab:
 def chapter_figure(lab: Lab, path: str, factory: str):
     """The chapter opened and run in JupyterLab, and the figure its ``factory()`` cell shows."""
     with opened(lab, ROOT / path) as nb:
+        t0 = time.monotonic()
         nb.open()
+        t1 = time.monotonic()
         assert nb.run_all(), f"{path}: Run All did not finish"
         fig = Figure(nb, factory)
         assert fig.probe()["canvas"] == "Canvas", "the figure does not draw on ipympl's canvas"
+        t2 = time.monotonic()
         yield fig
+        lab.summary.append(
+            f"{path}: open to idle kernel {t1 - t0:.1f} s, run all and figure shown "
+            f"{t2 - t1:.1f} s, worked {time.monotonic() - t2:.1f} s, "
+            f"{nb.unsettled} waits for the figure to rest ran out"
+        )
 
 
 class Axes:

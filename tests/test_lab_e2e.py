@@ -126,7 +126,7 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
         lines = [
             f"{rel(path)}: {len(reports)} figure(s) "
             f"[open to idle kernel {t1 - t0:.1f} s, run all {t2 - t1:.1f} s, "
-            f"figures {t3 - t2:.1f} s]"
+            f"figures {t3 - t2:.1f} s; {nb.unsettled} waits for a figure to rest ran out]"
         ]
         for r in reports:
             lines.append(f"  {r.figure}" + ("" if r.has_readout else " (no readout)"))
