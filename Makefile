@@ -10,8 +10,9 @@ LOCK   := requirements.lock
 UV_VERSION := 0.13.15
 UV     ?= $(BIN)/uv
 UV_DEP := $(filter $(BIN)/uv,$(UV))
-# Test workers (pytest-xdist): one per core.
-JOBS   ?= auto
+# Test workers (pytest-xdist): one more than the cores, since the browser, lab and grader tests
+# spend much of their time waiting on their servers, kernels and time limits.
+JOBS   ?= $(shell $(PYTHON) -c "import os; print((os.cpu_count() or 1) + 1)")
 # Groups from tests/conftest.py, in its order (longest first).
 PYTEST_PARALLEL := -n $(JOBS) --dist loadgroup --no-loadscope-reorder
 

@@ -72,15 +72,16 @@ SLOW_MODULES = {
 }
 
 
-#: The longest groups, started first so that the workers finish together. xdist hands each
-#: worker two groups at the start (the first and third to one, the second and fourth to the
-#: other), so the order pairs them by length.
+#: The longest groups, started first so that the workers finish together. xdist hands each of
+#: its n workers two groups at the start (worker k the k-th and the (n+k)-th), so with the
+#: three workers of ``make test`` on two cores the order pairs the longest with the shortest.
 LONGEST = (
-    "tests/test_setup.py",  # two environments and two JupyterLab servers
     "tests/test_book_browser.py",  # both editions of the book built, then browsed
+    "tests/test_setup.py",  # two environments and two JupyterLab servers
     "tests/test_autograder_adversarial.py",  # a batch of hostile submissions
-    "tests/test_lab_e2e.py",  # every chapter and exercise in JupyterLab
+    "tests/test_lab_drag.py",  # the drags, in a JupyterLab of its own
     "tests/test_autograder_grade.py",
+    "tests/test_lab_e2e.py",  # every chapter and exercise in JupyterLab
 )
 
 
