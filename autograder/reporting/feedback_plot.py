@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -243,6 +244,9 @@ def _key(axes) -> tuple[list, list]:
 
 #: Legend entries per row, and the height of one row of the legend and of a line of the note [in].
 KEY_COLUMNS, KEY_ROW, NOTE_LINE = 3, 0.24, 0.2
+#: Margin around the drawn content's box [in]: about 6 px of white at 100 dpi (text's ink reaches
+#: a little past its box).
+PAD = 0.09
 
 
 def draw(picture: Picture, path) -> Path:
@@ -254,6 +258,7 @@ def draw(picture: Picture, path) -> Path:
     the picture."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from PIL import Image
 
     n = len(picture.panels)
     cols = max(1, min(picture.columns or n, n))
@@ -272,7 +277,7 @@ def draw(picture: Picture, path) -> Path:
         layout="constrained",
     )
     fig.get_layout_engine().set(w_pad=0.03, h_pad=0.03, wspace=0.03, hspace=0.04)
-    FigureCanvasAgg(fig)
+    canvas = FigureCanvasAgg(fig)
     grid = fig.add_gridspec(rows + 1, cols, height_ratios=[*heights, key])
     axes = [
         _drawn(fig.add_subplot(grid[i // cols, i % cols]), p) for i, p in enumerate(picture.panels)
@@ -302,9 +307,18 @@ def draw(picture: Picture, path) -> Path:
         )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(
-        path, format="png", metadata={"Software": None}, bbox_inches="tight", pad_inches=0.06
+    # One draw, cropped to what it drew plus a margin: savefig's tight box would draw it twice.
+    canvas.draw()
+    box = fig.get_tightbbox(canvas.get_renderer()).padded(PAD)  # inches, from the bottom left
+    (width, height), dpi = canvas.get_width_height(), fig.dpi
+    crop = (
+        max(0, math.floor(box.x0 * dpi)),
+        max(0, math.floor(height - box.y1 * dpi)),
+        min(width, math.ceil(box.x1 * dpi)),
+        min(height, math.ceil(height - box.y0 * dpi)),
     )
+    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba())
+    image.crop(crop).save(path, format="png")
     return path
 
 
