@@ -59,12 +59,16 @@ def _meet(a: tuple, b: tuple) -> bool:
     return bool(a and b) and a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
 
 
+def canvas_image(canvas) -> Image.Image:
+    """The canvas' pixels as an RGBA image over its buffer (no copy)."""
+    return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+
+
 def encode_png(canvas) -> bytes:
     """The canvas' pixels as PNG bytes: opaque RGB at zlib level 1, about twice as fast as the
     default RGBA at level 6 and within a few per cent of its size for line art."""
     buf = io.BytesIO()
-    rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
-    rgba.convert("RGB").save(buf, "png", compress_level=1)
+    canvas_image(canvas).convert("RGB").save(buf, "png", compress_level=1)
     return buf.getvalue()
 
 

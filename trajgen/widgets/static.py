@@ -25,6 +25,7 @@ import json
 from PIL import Image
 
 from .base import png_data_url
+from .blit import canvas_image
 
 #: Bytes of PNG data one figure's animation may take before frames are thinned out.
 FIGURE_BUDGET = 2_500_000
@@ -120,8 +121,7 @@ def compact_png(png: bytes, colours: int = PALETTE_COLOURS) -> bytes:
 
 def compact_canvas(canvas, colours: int = PALETTE_COLOURS) -> bytes:
     """What :func:`compact_png` makes of the canvas' pixels, read from its buffer directly."""
-    rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
-    return _compact(rgba, colours)
+    return _compact(canvas_image(canvas), colours)
 
 
 def _compact(image: Image.Image, colours: int) -> bytes:
