@@ -267,3 +267,21 @@ def test_generate_leaves_data_alone_that_differs_only_in_rounding(tmp_path):
     data.write_text(other_machine)
     written = {w.path.name: w.changed for w in gen.generate(exercises=tmp_path, data=data)}
     assert written["public_cases.json"] is False and data.read_text() == other_machine
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_data_does_not_depend_on_the_rounding_of_linear_solves(monkeypatch, seed):
+    """Another CPU or BLAS build, imitated: every linear solve's result moves by a few units of
+    rounding, as much as cancellation leaves in the largest entry, so that an exact 0 comes out
+    as a residue of either sign (and a residue as 0). The data written must still be what is
+    committed, up to its rounding: no stored value may be a quotient of residues."""
+    rng = np.random.default_rng(seed)
+    solve = np.linalg.solve
+
+    def another_cpus_solve(a, b):
+        x = solve(a, b)
+        ulps = rng.integers(-2, 3, size=np.shape(x)) * np.finfo(float).eps
+        return x + ulps * np.abs(x).max(initial=0.0)
+
+    monkeypatch.setattr(np.linalg, "solve", another_cpus_solve)
+    assert gen.same_data(gen.DATA.read_text(), gen.render_data())

@@ -245,7 +245,7 @@ def _case_data(q: FunctionQuestion, case) -> dict:
     zero = ZERO * magnitude(case.args, expected, list(mistakes.values()))
 
     def written(values):
-        return [encode(rounded(v, DIGITS, zero)) for v in values]
+        return [encode(rounded(v, DIGITS, zero, angle=tol.angle)) for v, tol in zip(values, tols)]
 
     return {
         **case.to_json(),

@@ -284,16 +284,19 @@ class Exercise:
         raise KeyError(qid)
 
 
-def rounded(value, digits: int = 12, zero: float = 0.0):
+def rounded(value, digits: int = 12, zero: float = 0.0, *, angle: bool = False):
     """``value`` rounded to ``digits`` significant digits, with magnitudes below ``zero`` as 0; a
-    yes/no verdict stays as it is.
+    yes/no verdict stays as it is. ``angle``: a heading within rounding of -pi is written as pi.
 
     What a floating-point computation leaves in the last bits differs between CPUs and library
     builds; rounding it away makes a data file the same everywhere (and ``-0.0`` becomes 0).
+    A robot moving left has heading pi or -pi by the sign of a residue in its y velocity.
     """
     if is_verdict(value):
         return bool(value)
     arr = np.asarray(value, dtype=float)
+    if angle:
+        arr = np.where(arr <= -np.pi + 1e-9, arr + 2 * np.pi, arr)
     out = np.array(
         [0.0 if abs(x) < zero else float(f"{x:.{digits}g}") + 0.0 for x in arr.ravel()]
     ).reshape(arr.shape)

@@ -169,9 +169,22 @@ def _coefficients(n: dict, theta0: float, thetaf: float, T: float | None = None)
     return ax, ay
 
 
+#: A velocity component this small beside the speed is a rounding residue of 0: the robot
+#: moves along an axis there (the residues are about 1e-17 of it).
+ALONG_AN_AXIS = 1e-9
+
+
 def _flat_derivatives(ax, ay, t):
-    """xd, yd, xdd, ydd of the flat trajectory (ax, ay) at t."""
+    """xd, yd, xdd, ydd of the flat trajectory (ax, ay) at t.
+
+    A velocity component that is 0 up to rounding is made exactly 0. The coefficients come from
+    a linear solve, whose residues differ from one CPU to another, and a mistake that divides by
+    a component (or by the cosine of the heading it gives) turns a residue into any number at
+    all: 0 / 1e-17 is 0 on every machine, 1.4e-17 / 6.1e-17 is not.
+    """
     (xd, xdd), (yd, ydd) = _derivatives(ax, t), _derivatives(ay, t)
+    tiny = ALONG_AN_AXIS * np.hypot(xd, yd)
+    xd, yd = (np.where(np.abs(v) <= tiny, 0.0, v) for v in (xd, yd))
     return xd, yd, xdd, ydd
 
 
