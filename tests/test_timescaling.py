@@ -21,6 +21,7 @@ from trajgen import (
     timing_law,
     timing_law_peaks,
 )
+from trajgen.timescaling import _peak
 
 HOMEWORK = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
 
@@ -59,6 +60,17 @@ def test_homework_stretch():
     after = check_limits(slow, 0.5, 1.0)
     assert after.feasible
     assert after.peak_omega == pytest.approx(0.870, abs=1e-3)
+
+
+@pytest.mark.parametrize("later_by_ulps", [0, 1, 4])
+def test_of_two_equal_peaks_the_earliest_is_reported(later_by_ulps):
+    """The homework is symmetric: |omega| peaks at 1.4 s and again at 13.6 s. Whichever peak a
+    CPU rounds a few units higher, the report names the first."""
+    bump = 1 + later_by_ulps * np.finfo(float).eps
+    peak, t = _peak(HOMEWORK, lambda s: np.abs(s.omega) * np.where(s.t > 7.5, bump, 1.0))
+    assert peak == pytest.approx(1.569, abs=1e-3)
+    assert t == pytest.approx(1.4, abs=0.05)
+    assert check_limits(HOMEWORK, 0.5, 1.0).t_peak_omega == pytest.approx(1.4, abs=0.05)
 
 
 def test_the_report_carries_the_stretch_that_required_stretch_returns():

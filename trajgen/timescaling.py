@@ -172,11 +172,20 @@ def retime(traj, k):
     return traj.with_pieces(traj.breaks * k, coeffs)
 
 
+#: Peaks within this relative difference are equal (to well above rounding, far below any
+#: difference the grid resolves: neighbours near a smooth peak differ by about 1e-5).
+TIE = 1e-9
+
+
 def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
-    """Maximum of ``f(state)`` over [0, T]: a dense grid, then a bounded 1-D refinement."""
+    """Maximum of ``f(state)`` over [0, T]: a dense grid, then a bounded 1-D refinement. Of
+    equal peaks, the earliest."""
     t = np.linspace(0.0, traj.T, n)
     vals = f(traj.evaluate(t))
-    i = int(np.argmax(vals))
+    # The earliest of peaks equal within rounding (a symmetric trajectory peaks twice): argmax
+    # alone would pick whichever this CPU rounds a few ulps higher.
+    top = np.max(vals)
+    i = int(np.flatnonzero(vals >= top - TIE * abs(top))[0])
     lo, hi = t[max(i - 1, 0)], t[min(i + 1, n - 1)]
     if hi > lo:
         res = minimize_scalar(
@@ -241,7 +250,8 @@ def check_limits(traj: UnicycleTrajectory, v_max, omega_max) -> LimitReport:
 
     Examples
     --------
-    The homework breaks both limits: V peaks mid-way, omega near t = 1.4 s.
+    The homework breaks both limits: V peaks mid-way, omega near t = 1.4 s (and, by symmetry,
+    equally near 13.6 s; the earliest is reported).
 
     >>> traj = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
     >>> r = check_limits(traj, v_max=0.5, omega_max=1.0)
