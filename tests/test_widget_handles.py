@@ -246,12 +246,15 @@ def test_the_floor_holds_still_while_dragging_and_refits_after_release():
     limits = fig.ax_xy.get_xlim(), fig.ax_xy.get_ylim()
     x, y = h.pixel(fig.params)
     event(fig, "button_press_event", x, y, button=1)
-    right = fig.ax_xy.bbox.x1 - 2
+    # To the bottom edge: the goal's downward heading dot and the path's margin then lie below
+    # the view, whichever way the view's centre was rounded.
+    bottom = fig.ax_xy.bbox.y0 + 2
     for i in range(1, 13):
-        event(fig, "motion_notify_event", x + (right - x) * i / 12, y, buttons={1})
+        event(fig, "motion_notify_event", x, y + (bottom - y) * i / 12, buttons={1})
         assert (fig.ax_xy.get_xlim(), fig.ax_xy.get_ylim()) == limits
-    event(fig, "button_release_event", right, y, button=1)
-    assert fig.ax_xy.get_xlim() != limits[0]  # the path now pokes out: refitted
+    event(fig, "button_release_event", x, bottom, button=1)
+    assert fig.params["goal_y"] < limits[1][0] + 0.1  # the goal is at the bottom of the old view
+    assert fig.ax_xy.get_ylim()[0] < limits[1][0]  # the path now pokes out: refitted
 
 
 def test_a_burst_of_mouse_moves_draws_a_few_times_and_ends_on_the_final_position():

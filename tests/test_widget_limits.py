@@ -69,3 +69,24 @@ def test_equal_aspect_view_autoscales_without_warnings(caplog):
     assert not caplog.records
     x0, x1 = ax.get_xlim()
     assert x0 <= 0 and 20 <= x1
+
+
+@pytest.mark.parametrize("ulps", [-2, -1, 1, 2])
+def test_views_do_not_depend_on_which_way_a_cpu_rounds(ulps):
+    """A box whose centre is exactly 2.5 steps, or an end exactly 6 steps, computed a few
+    units of rounding either way (as another CPU might), gets the same view (to within that
+    rounding: not one step off)."""
+
+    def nudged(v):
+        return v * (1 + ulps * np.finfo(float).eps)
+
+    def square(lo, hi):
+        ax = new_figure(3, 3).subplots()
+        hold_square(ax, np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+        return [*ax.get_xlim(), *ax.get_ylim()]
+
+    lo, hi = (-0.7, -1.1), (5.7, 6.1)  # centre (2.5, 2.5), a step of 1
+    assert square(lo, [nudged(v) for v in hi]) == pytest.approx(square(lo, hi), abs=1e-9)
+    # Grown from (0, 1) to 2.4, with 25 % headroom: 3.0, six steps of 0.5.
+    assert hold_limits((0, 1), 0.0, 2.4) == pytest.approx((0.0, 3.0))
+    assert hold_limits((0, 1), 0.0, nudged(2.4)) == pytest.approx((0.0, 3.0), abs=1e-9)

@@ -15,6 +15,22 @@ FILL = 0.5
 #: On a refit, room added beyond the side the data grew past, so that a steady drag in one
 #: direction refits every 25 % of growth, not on every change.
 HEADROOM = 0.25
+#: Quotients this close to a whole number (or to a half, for the nearest) count as on it: the
+#: limits must not depend on which way another CPU rounds 3.4 / 0.2 or a centre of exactly 2.5.
+SNAP = 1e-9
+
+
+def _floor(v: float) -> int:
+    return math.floor(v + SNAP)
+
+
+def _ceil(v: float) -> int:
+    return math.ceil(v - SNAP)
+
+
+def _nearest(v: float) -> int:
+    """The nearest whole number, a half (within rounding) going up."""
+    return math.floor(v + 0.5 + SNAP)
 
 
 def _round_step(span: float) -> float:
@@ -60,7 +76,7 @@ def hold_limits(current, lo: float, hi: float, fill: float = FILL) -> tuple[floa
         lo = max(lo - room, 0.0) if lo >= 0 else lo - room
     step = _round_step((hi - lo) / 10)
     # min/max: a multiple of the step may round to just inside the data (17 * 0.2 > 3.4)
-    return min(math.floor(lo / step) * step, lo), max(math.ceil(hi / step) * step, hi)
+    return min(_floor(lo / step) * step, lo), max(_ceil(hi / step) * step, hi)
 
 
 def hold_view(ax, x=None, y=None) -> None:
@@ -90,9 +106,9 @@ def hold_square(ax, lo, hi, fill: float = FILL) -> None:
         return
     need = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
     step = _round_step(need / 5)
-    half = max(math.ceil(need / step) * step, need)
-    cx = round((lo[0] + hi[0]) / 2 / step) * step
-    cy = round((lo[1] + hi[1]) / 2 / step) * step
+    half = max(_ceil(need / step) * step, need)
+    cx = _nearest((lo[0] + hi[0]) / 2 / step) * step
+    cy = _nearest((lo[1] + hi[1]) / 2 / step) * step
     half += max(abs(cx - (lo[0] + hi[0]) / 2), abs(cy - (lo[1] + hi[1]) / 2))
     ax.set_xlim(cx - half, cx + half)
     ax.set_ylim(cy - half, cy + half)
