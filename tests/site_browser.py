@@ -222,20 +222,36 @@ def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[P
     return problems
 
 
-#: The page's serious and critical violations, as axe-core (injected by the test) sees them.
-_AXE_RUN = """async () => {
+#: The page's serious and critical violations, as axe-core (injected by the test) sees them:
+#: of every rule, or of the rules named.
+_AXE_RUN = """async (rules) => {
   // No preload: axe would fetch the theme's @import-ed styles from a wrong URL (a 404).
-  const result = await axe.run(document, {resultTypes: ['violations'], preload: false});
+  const options = {resultTypes: ['violations'], preload: false};
+  if (rules) options.runOnly = {type: 'rule', values: rules};
+  const result = await axe.run(document, options);
   return result.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => ({id: v.id, impact: v.impact, help: v.help,
                 nodes: v.nodes.map(n => n.target.join(' '))}));
 }"""
 
+#: The axe rules whose verdict a narrower window can change: what scrolls, how large a target
+#: is, whether zoom is allowed, what text now lies over. The rest read the document, which a
+#: resize leaves as it was.
+LAYOUT_RULES = (
+    "color-contrast",
+    "scrollable-region-focusable",
+    "target-size",
+    "meta-viewport",
+    "meta-viewport-large",
+)
 
-def check_accessibility(page, axe_source: str) -> list[Problem]:
-    """axe-core's serious and critical violations on ``page`` (axe is added to it, not the site)."""
-    page.add_script_tag(content=axe_source)
-    found = page.evaluate(_AXE_RUN)
+
+def check_accessibility(page, axe_source: str, rules=None) -> list[Problem]:
+    """axe-core's serious and critical violations on ``page`` (axe is added to it, not the site,
+    once), of every rule or of ``rules``."""
+    if not page.evaluate("typeof axe !== 'undefined'"):
+        page.add_script_tag(content=axe_source)
+    found = page.evaluate(_AXE_RUN, list(rules) if rules else None)
     return [
         Problem(
             f"axe-{v['impact']}",

@@ -31,6 +31,7 @@ import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
     CHROMIUM,
+    LAYOUT_RULES,
     Problem,
     check_accessibility,
     check_figures,
@@ -355,7 +356,8 @@ _NARROW = """() => ({
 
 
 def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
-    """The page at 400 px wide (a phone): its figures checked, and axe run again there."""
+    """The page at 400 px wide (a phone): its figures checked, and axe's rules that depend on
+    the layout run again there."""
     page.set_viewport_size({"width": 400, "height": 900})
     page.wait_for_timeout(200)  # the figures refit on the resize event
     try:
@@ -373,7 +375,7 @@ def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
         if fig["scrolls"] and fig["tabindex"] != "0":
             detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
             problems.append(Problem("narrow-figure", detail))
-    problems.extend(check_accessibility(page, axe))
+    problems.extend(check_accessibility(page, axe, LAYOUT_RULES))
     return len(seen["figures"]), problems
 
 
