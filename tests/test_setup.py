@@ -173,7 +173,8 @@ def readme_commands(shell: str) -> list[str]:
 def test_the_readme_gives_the_same_four_steps_for_powershell_and_bash():
     ps, sh = readme_commands("PowerShell"), readme_commands("bash or zsh")
     assert len(ps) == len(sh) == 4
-    assert ps[0] == "py -m venv .venv" and sh[0] == "python3 -m venv .venv"
+    assert ps[0] == "py -m venv --upgrade-deps .venv"
+    assert sh[0] == "python3 -m venv --upgrade-deps .venv"
     for a, b in zip(ps[1:], sh[1:]):
         assert a.replace("\\Scripts\\", "/bin/") == b
     assert "--no-deps -r requirements.lock" in sh[1] and "--no-deps -e ." in sh[2]
