@@ -270,18 +270,32 @@ def test_generate_leaves_data_alone_that_differs_only_in_rounding(tmp_path):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_the_data_does_not_depend_on_the_rounding_of_linear_solves(monkeypatch, seed):
-    """Another CPU or BLAS build, imitated: every linear solve's result moves by a few units of
-    rounding, as much as cancellation leaves in the largest entry, so that an exact 0 comes out
-    as a residue of either sign (and a residue as 0). The data written must still be what is
-    committed, up to its rounding: no stored value may be a quotient of residues."""
-    rng = np.random.default_rng(seed)
-    solve = np.linalg.solve
+def test_the_data_does_not_depend_on_the_rounding_of_linear_algebra(monkeypatch, seed):
+    """Another CPU or BLAS build, imitated: every solve, inverse and least-squares result moves
+    by a few units of rounding, as much as cancellation leaves in its largest entry, so that an
+    exact 0 comes out as a residue of either sign (and a residue as 0). The data written must
+    still be what is committed, up to its rounding: no stored value may be a quotient of
+    residues."""
+    import trajgen.splines
 
-    def another_cpus_solve(a, b):
-        x = solve(a, b)
+    rng = np.random.default_rng(seed)
+
+    def nudged(x):
         ulps = rng.integers(-2, 3, size=np.shape(x)) * np.finfo(float).eps
         return x + ulps * np.abs(x).max(initial=0.0)
 
-    monkeypatch.setattr(np.linalg, "solve", another_cpus_solve)
+    def another_cpus(f, first_only=False):
+        def run(*args, **kwargs):
+            out = f(*args, **kwargs)
+            return (nudged(out[0]), *out[1:]) if first_only else nudged(out)
+
+        return run
+
+    for module, name in (
+        (np.linalg, "solve"),
+        (np.linalg, "inv"),
+        (trajgen.splines, "solveh_banded"),
+    ):
+        monkeypatch.setattr(module, name, another_cpus(getattr(module, name)))
+    monkeypatch.setattr(np.linalg, "lstsq", another_cpus(np.linalg.lstsq, first_only=True))
     assert gen.same_data(gen.DATA.read_text(), gen.render_data())
