@@ -18,34 +18,51 @@ class Proc:
     rss_kb: int
 
 
+def _field(status: bytes, key: bytes) -> list[bytes] | None:
+    """The words after ``key`` (``b"\\nUid:"``) in a ``/proc/<pid>/status``, None if absent."""
+    at = status.find(key)
+    if at < 0:
+        return None
+    end = status.find(b"\n", at + 1)
+    return status[at + len(key) : end if end >= 0 else None].split()
+
+
+def _pgrp_from_stat(pid: str) -> int:
+    """The process group from ``/proc/<pid>/stat`` (kernels before 4.1 have no NSpgid line)."""
+    with open(f"/proc/{pid}/stat", "rb") as f:
+        line = f.read()
+    # The command name may contain spaces and parentheses: fields follow the last ")".
+    return int(line[line.rfind(b")") + 2 :].split()[2])
+
+
 def processes() -> list[Proc]:
-    """Every process on the machine (from ``/proc``), zombies included."""
+    """Every process on the machine (from ``/proc``), zombies included.
+
+    One read of each ``status`` file: the watchdog scans five times a second while a kernel
+    runs, on a machine with hundreds of processes.
+    """
     out = []
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
             continue
         try:
-            with open(f"/proc/{entry.name}/stat", "rb") as f:
-                stat_line = f.read().decode("ascii", "replace")
-            with open(f"/proc/{entry.name}/status", "rb") as f:
-                status = f.read().decode("ascii", "replace")
-        except OSError:  # gone meanwhile
-            continue
-        # The command name may contain spaces and parentheses: fields follow the last ")".
-        fields = stat_line[stat_line.rfind(")") + 2 :].split()
-        info = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
-        try:
+            with open(f"/proc/{name}/status", "rb") as f:
+                status = f.read()
+            pgrp = _field(status, b"\nNSpgid:")
+            rss = _field(status, b"\nVmRSS:")  # none for a zombie or a kernel thread
             out.append(
                 Proc(
-                    int(entry.name),
-                    int(info["Uid"].split()[0]),
-                    int(fields[2]),
-                    fields[0],
-                    int(info.get("Threads", "1")),
-                    int(info.get("VmRSS", "0 kB").split()[0]),
+                    int(name),
+                    int(_field(status, b"\nUid:")[0]),
+                    int(pgrp[0]) if pgrp else _pgrp_from_stat(name),
+                    _field(status, b"\nState:")[0].decode("ascii", "replace"),
+                    int(_field(status, b"\nThreads:")[0]),
+                    int(rss[0]) if rss else 0,
                 )
             )
-        except (KeyError, ValueError, IndexError):
+        except OSError:  # gone meanwhile
+            continue
+        except (TypeError, ValueError, IndexError):  # not a status file as this reads it
             continue
     return out
 
