@@ -21,6 +21,7 @@ from autograder.check import kernel_side
 from autograder.running import runner
 from autograder.running.channel import Channel, check_payload, check_value
 from autograder.sandbox import Limits
+from autograder.sandbox import kernel as kernel_mod
 
 ROOT = Path(__file__).resolve().parents[1]
 AS_ROOT = os.geteuid() == 0
@@ -440,6 +441,23 @@ def test_nothing_written_in_one_run_is_there_in_the_next():
     assert ex.restarts == 1 and ex.runs[1].status == "died"
     # In the second run, the first cell finds neither its own file nor the one in /tmp.
     assert ex.runs[0].stdout.strip() == "False []"
+
+
+def test_a_kernel_that_plots_reads_a_copy_of_the_graders_font_list():
+    """matplotlib in the kernel finds the grader's font list in its new configuration folder and
+    does not search the machine's fonts again: it rewrites the list only when it builds one."""
+    from matplotlib.font_manager import FontManager  # the grader's own list exists from here on
+
+    mine = f"fontlist-v{FontManager.__version__}.json"
+    assert mine in [p.name for p in kernel_mod.font_lists()]
+    stamps = "{n: os.stat(os.path.join(folder, n)).st_mtime_ns for n in os.listdir(folder)}"
+    cells = [
+        f"import os\nfolder = os.environ['MPLCONFIGDIR']\nbefore = {stamps}\nprint(sorted(before))",
+        f"import matplotlib.font_manager\nprint({stamps} == before)",
+    ]
+    listing, unchanged = run(cells).runs
+    assert mine in listing.stdout
+    assert unchanged.status == "ok" and unchanged.stdout.strip() == "True"
 
 
 def test_a_cell_over_its_time_is_interrupted_and_the_next_runs():

@@ -222,6 +222,14 @@ class Sandbox:
         self.runs += 1
         self.work = self.root / f"work{self.runs}"
         self.work.mkdir()
+        lists = font_lists()
+        if lists:
+            mpl = self.work / ".matplotlib"  # the kernel's MPLCONFIGDIR
+            mpl.mkdir()
+            for found in lists:
+                shutil.copyfile(found, mpl / found.name)
+                give(mpl / found.name, self.account, 0o600)
+            give(mpl, self.account)
         give(self.work, self.account)
         return self.work
 
@@ -303,6 +311,17 @@ class Sandbox:
     def after_run(self, pgid: int | None) -> None:
         self.kill(pgid)
         clean_shared_tmp(self.account)
+
+
+def font_lists() -> list[Path]:
+    """matplotlib's font lists in the grader's own cache folder (as matplotlib finds it). A
+    kernel's configuration folder is new at every run: given a copy, a notebook that plots does
+    not search the machine's fonts again (0.9 s). A list of another matplotlib version is not
+    read by this one."""
+    folder = os.environ.get("MPLCONFIGDIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "matplotlib"
+    )
+    return sorted(p for p in Path(folder).glob("fontlist-v*.json") if p.is_file())
 
 
 @contextlib.contextmanager
