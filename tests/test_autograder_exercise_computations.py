@@ -58,9 +58,11 @@ def test_the_homework_is_exercise_4s_first_public_case_with_the_lessons_numbers(
     assert (round(L, 3), round(T_slow, 2), round(T_uniform, 2)) == (8.494, 20.11, 27.04)
     homework = tg.plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15.0)
     given = _given("ex4")
-    np.testing.assert_allclose(given["ax_hw"], homework.ax, atol=1e-15)
-    np.testing.assert_allclose(given["ay_hw"], homework.ay, atol=1e-15)
-    np.testing.assert_allclose([ex4.HW_AX, ex4.HW_AY], [homework.ax, homework.ay], atol=1e-15)
+    # Coefficients of order 1 from a solve: a zero one is a residue that differs by CPU.
+    zero = 1e-12 * np.abs([homework.ax, homework.ay]).max()
+    np.testing.assert_allclose(given["ax_hw"], homework.ax, atol=zero)
+    np.testing.assert_allclose(given["ay_hw"], homework.ay, atol=zero)
+    np.testing.assert_allclose([ex4.HW_AX, ex4.HW_AY], [homework.ax, homework.ay], atol=zero)
 
 
 # --- Exercise 5 -------------------------------------------------------------------------------

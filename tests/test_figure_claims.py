@@ -78,7 +78,8 @@ def test_chapter3_hairpin_turn_rate_is_the_figure_model_s(delta):
 def test_chapter8_planner_model_is_the_reference_pipeline():
     frame = planner.interactive_planner_frame()  # the figure's default controls
     same = trajgen.plan_unicycle(HOMEWORK_START, HOMEWORK_GOAL, 15)
-    np.testing.assert_allclose(frame["traj"].coeffs, same.coeffs, atol=1e-15)
+    zero = 1e-12 * np.abs(same.coeffs).max()  # a zero coefficient is a residue of the solve
+    np.testing.assert_allclose(frame["traj"].coeffs, same.coeffs, atol=zero)
     report = trajgen.check_limits(same, v_max=0.5, omega_max=1.0)
     assert frame["report"].peak_V == pytest.approx(report.peak_V, rel=1e-12)
     assert frame["report"].peak_omega == pytest.approx(report.peak_omega, rel=1e-12)
