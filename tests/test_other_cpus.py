@@ -1,11 +1,11 @@
 """Other CPUs, imitated on this one: numpy's and scipy's OpenBLAS picks its kernels by the CPU
-(SSE3, AVX2, AVX-512 ...), and each rounds differently. ``OPENBLAS_CORETYPE`` makes it take the
-kernels of another core type, so the examples and the generated data are checked here as a
-machine with that CPU would check them: ``generate --check`` must find the committed data
+(SSE3, SSE4.2, AVX2, AVX-512 ...), and each rounds differently. ``OPENBLAS_CORETYPE`` makes it
+take the kernels of another core type, so the examples and the generated data are checked here
+as a machine with that CPU would check them: ``generate --check`` must find the committed data
 unchanged and every example must hold.
 
-Only core types this CPU can run are asked for (the kernels use its instructions), and the test
-needs two that OpenBLAS really took, else it says why it cannot tell.
+Only core types this CPU can run are asked for (the kernels use its instructions), and only
+those whose kernels OpenBLAS really takes in place of its own pick (as it reports).
 """
 
 from __future__ import annotations
@@ -23,7 +23,12 @@ ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
 
 #: OpenBLAS core types by the instruction set flag (/proc/cpuinfo) they need, oldest first.
-X86_CORES = (("Prescott", "sse3"), ("Haswell", "avx2"), ("SkylakeX", "avx512f"))
+X86_CORES = (
+    ("Prescott", "sse3"),
+    ("Nehalem", "sse4_2"),
+    ("Haswell", "avx2"),
+    ("SkylakeX", "avx512f"),
+)
 #: What runs under each: the examples, and the data and exercises against the generator's.
 CHECKS = [
     "tests/test_doctests.py",
@@ -50,32 +55,41 @@ def _cores() -> list[str]:
     ]
 
 
-def _run_as(core: str) -> tuple[str, subprocess.CompletedProcess]:
-    """The core type OpenBLAS took when asked for ``core`` (as it reports), and the checks' run."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}  # no junit file
-    env.update(OPENBLAS_CORETYPE=core, OPENBLAS_VERBOSE="2")
+def _env(core: str | None) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST_", "OPENBLAS_"))}
+    env["OPENBLAS_VERBOSE"] = "2"  # no PYTEST_ADDOPTS: the checks write no junit file of ours
+    if core:
+        env["OPENBLAS_CORETYPE"] = core
+    return env
+
+
+def _taken(core: str | None) -> str:
+    """The core type whose kernels OpenBLAS takes when asked for ``core`` (None: its own pick)."""
     probe = subprocess.run(
-        [sys.executable, "-c", "import numpy"], env=env, capture_output=True, text=True
+        [sys.executable, "-c", "import numpy"], env=_env(core), capture_output=True, text=True
     )
     took = re.search(r"^Core: (\w+)", probe.stdout + probe.stderr, re.M)
-    run = subprocess.run(
+    return took.group(1) if took else ""
+
+
+def _checks_as(core: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
          "-o", "addopts=", *CHECKS],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300,
+        cwd=ROOT, env=_env(core), capture_output=True, text=True, timeout=300,
     )  # fmt: skip
-    return (took.group(1) if took else ""), run
 
 
 def test_examples_and_data_hold_with_the_kernels_of_other_cpus():
-    cores = _cores()
-    if len(cores) < 2:
-        pytest.skip(f"this CPU runs fewer than two of OpenBLAS's x86 core types ({cores})")
-    taken, failures = set(), []
-    for core in cores:
-        used, run = _run_as(core)
-        taken.add(used)
+    """The rest of the suite runs them with the kernels OpenBLAS picks here; this, with every
+    other core type this CPU runs."""
+    own = _taken(None)
+    others = {core: taken for core in _cores() if (taken := _taken(core)) and taken != own}
+    if not own or not others:
+        pytest.skip(f"OpenBLAS takes no kernels here but its own ({own or 'unknown'})")
+    failures = []
+    for core, taken in others.items():
+        run = _checks_as(core)
         if run.returncode != 0:
-            failures.append(f"with OpenBLAS's {core} kernels ({used}):\n{run.stdout[-3000:]}")
+            failures.append(f"with OpenBLAS's {core} kernels ({taken}):\n{run.stdout[-3000:]}")
     assert not failures, "\n".join(failures)
-    taken.discard("")
-    assert len(taken) >= 2, f"OpenBLAS took only {taken} of {cores}: the imitation did not work"
