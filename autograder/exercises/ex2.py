@@ -170,7 +170,7 @@ def _coefficients(n: dict, theta0: float, thetaf: float, T: float | None = None)
 
 
 #: A velocity component this small beside the speed is a rounding residue of 0: the robot
-#: moves along an axis there (the residues are about 1e-17 of it).
+#: moves along an axis there (a residue is about 1e-16 of it).
 ALONG_AN_AXIS = 1e-9
 
 
