@@ -58,10 +58,14 @@ MACHINE = "ex1"
 
 
 def small_bomb_children() -> int:
-    """Children a cell manages to fork under a process limit of 24 (kernel threads included)."""
+    """Children a cell manages to fork under a process limit of 24 (kernel threads included).
+
+    The cell kills and reaps its children before it prints: at the limit the watchdog would
+    otherwise kill the kernel, and on a busy machine it may do so before the count is sent. If it
+    still wins that race, the count is unknown and the cell runs again."""
     code = (
-        "import os, time\n"
-        "n = 0\n"
+        "import os, signal, time\n"
+        "pids = []\n"
         "for i in range(60):\n"
         "    try:\n"
         "        pid = os.fork()\n"
@@ -70,12 +74,18 @@ def small_bomb_children() -> int:
         "    if pid == 0:\n"
         "        time.sleep(30)\n"
         "        os._exit(0)\n"
-        "    n += 1\n"
-        "print('children', n)\n"
+        "    pids.append(pid)\n"
+        "for pid in pids:\n"
+        "    os.kill(pid, signal.SIGKILL)\n"
+        "    os.waitpid(pid, 0)\n"
+        "print('children', len(pids))\n"
     )
-    ex = runner.execute([code], [20], limits=Limits(processes=24, notebook=60))
-    out = ex.runs[0].stdout
-    return int(out.split("children")[1].split()[0]) if "children" in out else 60
+    for _ in range(3):
+        ex = runner.execute([code], [20], limits=Limits(processes=24, notebook=60))
+        out = ex.runs[0].stdout
+        if "children" in out:
+            return int(out.split("children")[1].split()[0])
+    return 60
 
 
 def _sha(path: Path) -> str:
