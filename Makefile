@@ -15,6 +15,10 @@ UV_DEP := $(filter $(BIN)/uv,$(UV))
 JOBS   ?= $(shell $(PYTHON) -c "import os; print((os.cpu_count() or 1) + 1)")
 # Groups from tests/conftest.py, in its order (longest first).
 PYTEST_PARALLEL := -n $(JOBS) --dist loadgroup --no-loadscope-reorder
+# One BLAS thread per process, the tests' kernels and servers included: the workers already
+# fill the cores, and on the course's small matrices OpenBLAS's extra threads mostly spin (the
+# numeric and figure tests took a fifth more CPU time with them).
+TEST_ENV := OPENBLAS_NUM_THREADS=1
 
 .PHONY: env lock lock-upgrade vendor book book-instructor test check test-lowest lint lab bench \
 	clean
@@ -88,11 +92,11 @@ lint: $(STAMP)
 # tests/test_book_browser.py runs `make book` itself when _build/html is missing or stale.
 test: $(STAMP) lint
 	@bash scripts/ensure-chromium
-	$(BIN)/pytest tests chapters solutions exercises --nbval-lax $(PYTEST_PARALLEL)
+	$(TEST_ENV) $(BIN)/pytest tests chapters solutions exercises --nbval-lax $(PYTEST_PARALLEL)
 
 # The edit loop: lint and the fast tests (no browser, no JupyterLab, no book build, no slow test).
 check: $(STAMP) lint
-	$(BIN)/pytest tests -m "not browser and not lab and not slow" $(PYTEST_PARALLEL)
+	$(TEST_ENV) $(BIN)/pytest tests -m "not browser and not lab and not slow" $(PYTEST_PARALLEL)
 
 # The data and numeric tests, and the drift check of the generated data, with the lowest versions
 # pyproject.toml allows (its direct dependencies at their lower bounds): the ranges must be true.
@@ -108,8 +112,8 @@ $(LOWEST)/.installed-stamp: pyproject.toml | $(UV_DEP)
 	@touch $@
 
 test-lowest: $(LOWEST)/.installed-stamp
-	$(LOWEST)/bin/python -m autograder generate --check
-	$(LOWEST)/bin/pytest $(LOWEST_TESTS) $(PYTEST_PARALLEL)
+	$(TEST_ENV) $(LOWEST)/bin/python -m autograder generate --check
+	$(TEST_ENV) $(LOWEST)/bin/pytest $(LOWEST_TESTS) $(PYTEST_PARALLEL)
 
 # Measurements against baselines run side by side; writes benchmarks/results.md.
 bench: $(STAMP) $(VENDOR)
