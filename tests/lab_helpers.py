@@ -425,9 +425,11 @@ async (el) => {
     const r = await fetch(img.src);
     pictures.push(await digest(await r.arrayBuffer()));
   }
+  // A canvas' pixels as they are (a PNG of them would cost five times as much, every poll).
   for (const c of el.querySelectorAll('canvas')) {
-    const url = c.toDataURL('image/png');
-    pictures.push(await digest(new TextEncoder().encode(url)));
+    const size = `${c.width}x${c.height}`;
+    pictures.push(c.width && c.height ? size + ':' + await digest(
+        c.getContext('2d').getImageData(0, 0, c.width, c.height).data) : size);
   }
   // The markup, not only the text: a readout may answer by emphasis (a row turning bold).
   const readout = Array.from(el.querySelectorAll('.widget-html, .widget-htmlmath'))
