@@ -56,8 +56,10 @@ def _cores() -> list[str]:
 
 
 def _env(core: str | None) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST_", "OPENBLAS_"))}
-    env["OPENBLAS_VERBOSE"] = "2"  # no PYTEST_ADDOPTS: the checks write no junit file of ours
+    # No PYTEST_ADDOPTS: the checks write no junit file of ours. The thread count stays.
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}
+    env.pop("OPENBLAS_CORETYPE", None)
+    env["OPENBLAS_VERBOSE"] = "2"
     if core:
         env["OPENBLAS_CORETYPE"] = core
     return env
