@@ -1,9 +1,10 @@
-"""Promises the repository keeps: clean notebooks, chapter names, one-way imports."""
+"""Promises the repository keeps: clean notebooks, chapter names, one-way imports, light imports."""
 
 import ast
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -82,3 +83,16 @@ def test_core_and_models_never_import_plotting_or_widgets(path):
 )
 def test_trajgen_never_imports_the_grader(path):
     assert not {n for n in imports_of(path) if n.split(".")[0] == "autograder"}
+
+
+#: Scipy's subpackages that take a kernel or the grader's command about half a second to load.
+HEAVY = ("scipy.optimize", "scipy.integrate", "scipy.interpolate", "scipy.linalg")
+
+
+@pytest.mark.parametrize("module", ["trajgen", "trajgen.widgets", "autograder.cli"])
+def test_importing_the_course_loads_scipy_only_when_a_function_needs_it(module):
+    """Every kernel of a chapter and every grading command imports these; the functions that
+    need scipy import it themselves (trajgen/__init__.py)."""
+    code = f"import sys, {module}; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", f"import {module} loads {out.stdout.strip()}"

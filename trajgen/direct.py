@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ._validate import finite_array, integer, nonnegative, positive
 
@@ -211,6 +210,8 @@ def direct_min_effort(
     )
     z0 = np.concatenate([X0.ravel(), U0.ravel()])
     bounds = [(None, None)] * nx + [(-v_max, v_max), (-omega_max, omega_max)] * N
+
+    from scipy.optimize import minimize  # see trajgen/__init__.py
 
     res = minimize(
         cost,

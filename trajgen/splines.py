@@ -16,7 +16,6 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from scipy.linalg import solveh_banded
 
 from ._validate import choice, finite_array
 from .piecewise import PiecewisePolynomial
@@ -308,6 +307,8 @@ def _banded(waypoints, h, r):
         if n == 1:  # LAPACK's tridiagonal path rejects a 1 x 1 system
             sol = b / ab[0, 0]
         else:
+            from scipy.linalg import solveh_banded  # see trajgen/__init__.py
+
             sol = solveh_banded(
                 ab, b, overwrite_ab=True, overwrite_b=True, lower=True, check_finite=False
             )

@@ -15,8 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
-from scipy.optimize import minimize_scalar
 
 from ._validate import choice, finite_array, integer, positive, real
 from .flatness import UnicycleTrajectory
@@ -188,6 +186,8 @@ def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
     i = int(np.flatnonzero(vals >= top - TIE * abs(top))[0])
     lo, hi = t[max(i - 1, 0)], t[min(i + 1, n - 1)]
     if hi > lo:
+        from scipy.optimize import minimize_scalar  # see trajgen/__init__.py
+
         res = minimize_scalar(
             lambda s: -float(f(traj.evaluate(s))),
             bounds=(lo, hi),
@@ -354,6 +354,8 @@ def arc_length_clock(s, V_tilde) -> np.ndarray:
         raise ValueError(f"`s` must have at least 2 increasing samples; got {s.tolist()[:8]}")
     if np.any(V_tilde <= 0):
         raise ValueError(f"`V_tilde` must be positive; got {V_tilde.min():g}")
+    from scipy.integrate import cumulative_trapezoid  # see trajgen/__init__.py
+
     return cumulative_trapezoid(1.0 / V_tilde, s, initial=0.0)
 
 
@@ -433,6 +435,8 @@ def pointwise_clock(traj: UnicycleTrajectory, v_max, omega_max, n: int = 20001) 
     n = integer("n", n, 2)
     t = np.linspace(0.0, traj.T, n)
     state = traj.evaluate(t)
+    from scipy.integrate import cumulative_trapezoid  # see trajgen/__init__.py
+
     s = cumulative_trapezoid(state.V, t, initial=0.0)
     V_tilde, omega_tilde = pointwise_speed(state.V, state.omega, v_max, omega_max)
     tau = arc_length_clock(s, V_tilde)

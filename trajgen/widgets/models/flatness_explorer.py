@@ -9,12 +9,15 @@ by the stroke's arc length, differentiated exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import BSpline, make_smoothing_spline
 
 from ...flatness import FlatnessSingularity, flat_to_state_input
 from .plots import break_wraps
+
+if TYPE_CHECKING:
+    from scipy.interpolate import BSpline
 
 #: Every curve takes this long [s] (one lap of the closed curves, two arches of the cycloid).
 PERIOD = 20.0
@@ -128,6 +131,8 @@ def _splines(t, pts, log_lam):
     w = np.ones(len(tc))
     w[np.searchsorted(tc, [0.0, PERIOD])] = END_WEIGHT  # from where the stroke starts and ends
     lam = 10.0**log_lam
+    from scipy.interpolate import make_smoothing_spline  # see trajgen/__init__.py
+
     sx, sy = (make_smoothing_spline(tc, pc[:, k], w=w, lam=lam) for k in (0, 1))
     rms = float(np.sqrt(np.mean((sx(t) - pts[:, 0]) ** 2 + (sy(t) - pts[:, 1]) ** 2)))
     return sx, sy, rms

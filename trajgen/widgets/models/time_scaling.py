@@ -6,6 +6,8 @@ The path is the homework trajectory of chapter 5. A duration ``T`` retimes it un
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from ...flatness import plan_unicycle
@@ -28,8 +30,13 @@ def homework_trajectory():
 _BASE = homework_trajectory()
 # The geometric path, sampled once: it is the same for every T, by construction.
 _PATH = trajectory_series(_BASE, 401)
-# Peaks at T0; a stretch by k divides both by k.
-_PEAKS = check_limits(_BASE, 1.0, 1.0)
+
+
+@cache
+def _peaks():
+    """The peaks at T0 (a stretch by k divides both by k): found when first drawn, not on import,
+    which would load scipy's optimizer into every kernel that imports the figures."""
+    return check_limits(_BASE, 1.0, 1.0)
 
 
 def time_scaling_frame(T=15.0, v_max=0.5, omega_max=1.0, n=401) -> dict:
@@ -91,7 +98,8 @@ def time_scaling_frame(T=15.0, v_max=0.5, omega_max=1.0, n=401) -> dict:
         return frame
     r = check_limits(traj, v_max, omega_max)
     # Shortest feasible duration: the larger of the two ratios (may be < 1: a speed-up).
-    k_needed = max(_PEAKS.peak_V / v_max, _PEAKS.peak_omega / omega_max)
+    base = _peaks()
+    k_needed = max(base.peak_V / v_max, base.peak_omega / omega_max)
     frame.update(
         peak_V=r.peak_V,
         peak_omega=r.peak_omega,
