@@ -51,7 +51,11 @@ def test_every_chapter_is_in_the_table_of_contents():
 
 
 def imports_of(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
+    return imports_of_node(ast.parse(path.read_text()), path)
+
+
+def imports_of_node(tree: ast.AST, path: Path | None = None) -> set[str]:
+    """The modules that ``tree`` imports (relative imports resolved against ``path``)."""
     names = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -87,6 +91,18 @@ def test_trajgen_never_imports_the_grader(path):
 
 #: Scipy's subpackages that take a kernel or the grader's command about half a second to load.
 HEAVY = ("scipy.optimize", "scipy.integrate", "scipy.interpolate", "scipy.linalg")
+
+
+def test_the_scipy_the_core_imports_when_called_is_what_it_lists():
+    """The grader's batch imports ``trajgen.SCIPY_SUBPACKAGES`` before it forks its workers."""
+    import trajgen
+
+    called = set()
+    for path in CORE:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef):
+                called |= {n for n in imports_of_node(node, path) if n.startswith("scipy")}
+    assert called == set(trajgen.SCIPY_SUBPACKAGES)
 
 
 @pytest.mark.parametrize("module", ["trajgen", "trajgen.widgets", "autograder.cli"])

@@ -70,6 +70,10 @@ from .tracking import (
     unicycle_step,
 )
 
+#: The scipy subpackages that the core functions import when first called. A process that forks
+#: workers which will call them (the grader's batch) imports them once, before it forks.
+SCIPY_SUBPACKAGES = ("scipy.integrate", "scipy.linalg", "scipy.optimize")
+
 __all__ = [
     "Comparison",
     "DirectSolution",

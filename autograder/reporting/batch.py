@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import importlib
 import json
 import multiprocessing
 import os
@@ -36,6 +37,8 @@ import traceback
 from dataclasses import asdict, dataclass, field
 from multiprocessing.connection import wait
 from pathlib import Path
+
+import trajgen
 
 from .. import sandbox
 from ..running.grade import CannotGrade, grade_file
@@ -386,7 +389,9 @@ def grade_all(
 
 def _warm_up() -> None:
     """Probe the kernel's isolation and find its interpreter once, here, rather than in every
-    worker."""
+    worker; import the scipy the references compute with, which the workers then inherit."""
+    for name in trajgen.SCIPY_SUBPACKAGES:
+        importlib.import_module(name)
     with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
         os.chmod(tmp, 0o711)
         try:
