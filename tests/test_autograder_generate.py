@@ -276,7 +276,7 @@ def test_the_data_does_not_depend_on_the_rounding_of_linear_algebra(monkeypatch,
     exact 0 comes out as a residue of either sign (and a residue as 0). The data written must
     still be what is committed, up to its rounding: no stored value may be a quotient of
     residues."""
-    import trajgen.splines
+    import scipy.linalg  # trajgen.splines imports its banded solver from here when it solves
 
     rng = np.random.default_rng(seed)
 
@@ -294,7 +294,7 @@ def test_the_data_does_not_depend_on_the_rounding_of_linear_algebra(monkeypatch,
     for module, name in (
         (np.linalg, "solve"),
         (np.linalg, "inv"),
-        (trajgen.splines, "solveh_banded"),
+        (scipy.linalg, "solveh_banded"),
     ):
         monkeypatch.setattr(module, name, another_cpus(getattr(module, name)))
     monkeypatch.setattr(np.linalg, "lstsq", another_cpus(np.linalg.lstsq, first_only=True))
