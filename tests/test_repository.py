@@ -1,4 +1,4 @@
-"""Promises the repository keeps: clean notebooks, chapter names, one-way imports, light imports."""
+"""Promises the repository keeps: clean notebooks, chapter names, one-way and light imports."""
 
 import ast
 import json

@@ -1,8 +1,8 @@
 """Reference implementation of the lesson "From waypoints to trajectories".
 
 Core modules use numpy and scipy only; figures live in :mod:`trajgen.widgets`. Scipy's
-subpackages are imported in the functions that call them: loading them takes a kernel about half
-a second, and most chapters, and the figures' first pictures, never need them.
+subpackages are imported by the functions that call them, so that importing the course stays
+cheap for every kernel and grading command that does (a few tenths of a second each).
 Polynomial coefficients are always in increasing powers (``a0 + a1 t + ...``).
 The Examples in the docstrings assume ``import numpy as np`` and ``from trajgen import *``;
 the test suite runs them.
