@@ -230,6 +230,26 @@ def test_slowest_agrees_with_a_dense_grid(kwargs):
     assert V <= speed.min() + 1e-12 and np.hypot(*traj(t, 1)) == pytest.approx(V, abs=1e-12)
 
 
+@pytest.mark.parametrize("rounded_lower", [0, -1])
+def test_of_two_equal_slowest_points_the_earliest_is_reported(monkeypatch, rounded_lower):
+    """The homework is point-symmetric: its speed dips to the same minimum at t and at 15 - t.
+    Whichever of the two a machine rounds lower, the earlier is reported."""
+    traj = plan_unicycle(**HOMEWORK)
+    norm = np.linalg.norm
+
+    def another_cpus(x, *args, **kwargs):
+        out = norm(x, *args, **kwargs)
+        if np.ndim(out) == 1 and out.size > 1:
+            tied = np.flatnonzero(out <= out.min() * (1 + 1e-9))
+            assert len(tied) == 2
+            out[tied[rounded_lower]] *= 1 - 1e-12  # more than rounding, far less than a tie
+        return out
+
+    monkeypatch.setattr(np.linalg, "norm", another_cpus)
+    V, t = traj.slowest()
+    assert t < 7.5 and np.hypot(*traj(15 - t, 1)) == pytest.approx(V, rel=1e-12)
+
+
 def test_slowest_is_nan_when_the_speed_has_no_minimum_inside():
     traj = plan_unicycle((0, 0, 0, 0.1), (10, 0, 0, 1), 10)  # speeds up, then eases to 1 m/s
     speed = np.hypot(*traj(np.linspace(0, 10, 1001), 1).T)

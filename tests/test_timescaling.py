@@ -21,6 +21,7 @@ from trajgen import (
     timing_law,
     timing_law_peaks,
 )
+from trajgen._extrema import first_max, first_min
 from trajgen.timescaling import _peak
 
 HOMEWORK = plan_unicycle((0, 0, -np.pi / 2, 0.5), (5, 5, -np.pi / 2, 0.5), 15)
@@ -71,6 +72,21 @@ def test_of_two_equal_peaks_the_earliest_is_reported(later_by_ulps):
     assert peak == pytest.approx(1.569, abs=1e-3)
     assert t == pytest.approx(1.4, abs=0.05)
     assert check_limits(HOMEWORK, 0.5, 1.0).t_peak_omega == pytest.approx(1.4, abs=0.05)
+
+
+@pytest.mark.parametrize("later_by_ulps", [0, 1, 4])
+def test_of_values_equal_but_for_rounding_the_first_is_the_extreme(later_by_ulps):
+    """What every figure and report uses to say where a quantity peaks or dips."""
+    bump = later_by_ulps * np.finfo(float).eps
+    values = np.array([1.0, 3.0, 2.0, np.nan, 3.0 * (1 + bump), 0.5])
+    assert first_max(values) == 1
+    assert first_min(-values) == 1
+    assert first_min(np.array([0.0, 1.0, -0.0, 1e-17, 2.0])) == 0  # residues of a stop tie too
+    times = np.array([0.0, 5.0, 1.0, 2.0, 3.0, 4.0])  # the values' times, out of order
+    assert first_max(values[[0, 4, 2, 3, 1, 5]], order=times) == 4  # 3.0 at t = 3 before t = 5
+    assert first_max([1.0, 3.0, 2.9]) == 1  # a real difference is not a tie
+    with pytest.raises(ValueError, match="no finite value"):
+        first_max([np.nan, np.nan])
 
 
 def test_the_report_carries_the_stretch_that_required_stretch_returns():

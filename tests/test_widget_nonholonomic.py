@@ -64,6 +64,19 @@ def test_turn_rate_scales_with_one_over_T_and_the_path_does_not_move():
     assert b["peak_omega"] == pytest.approx(a["peak_omega"] / 2, rel=1e-9)
 
 
+def test_the_symmetric_default_reports_the_first_of_its_two_peaks_and_dips():
+    """The default S-bend is point-symmetric: |omega| peaks and V dips twice, at t and T - t.
+    Which of each pair rounds a few ulps further differs between machines; the readout names
+    the first."""
+    f = nonholonomic_frame()
+    T = f["t"][-1]
+    assert f["t_peak"] < T / 2 and f["t_min_V"] < T / 2
+    back = nonholonomic_frame(n=4001)
+    t, V, w = back["t"], back["V"], np.abs(back["omega"])
+    for when, series, value in ((f["t_peak"], w, f["peak_omega"]), (f["t_min_V"], V, f["min_V"])):
+        assert np.interp(T - when, t, series) == pytest.approx(value, rel=1e-6)
+
+
 def test_red_pieces_are_exactly_those_over_the_limit():
     f = nonholonomic_frame(omega_max=0.5)
     assert 0 < f["share_too_fast"] < 1  # the default S-bend mixes both

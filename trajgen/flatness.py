@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._extrema import first_min
 from ._validate import choice, finite_array, nonnegative, positive, real
 from .piecewise import PiecewisePolynomial
 from .polynomial import boundary_coeffs
@@ -341,7 +342,7 @@ class UnicycleTrajectory(PiecewisePolynomial):
             return float("nan"), float("nan")
         # The speed from the velocity itself: sqrt of a rounded V^2 would leave 1e-8 at a stop.
         speed = np.linalg.norm(self(t, 1), axis=-1)
-        i = int(np.argmin(speed))
+        i = first_min(speed, order=t)  # a symmetric trajectory is slowest twice: the earliest
         return float(speed[i]), float(t[i])
 
     def __repr__(self) -> str:

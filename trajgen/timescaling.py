@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._extrema import first_max
 from ._validate import choice, finite_array, integer, positive, real
 from .flatness import UnicycleTrajectory
 from .piecewise import PiecewisePolynomial
@@ -170,20 +171,12 @@ def retime(traj, k):
     return traj.with_pieces(traj.breaks * k, coeffs)
 
 
-#: Peaks within this relative difference are equal (to well above rounding, far below any
-#: difference the grid resolves: neighbours near a smooth peak differ by about 1e-5).
-TIE = 1e-9
-
-
 def _peak(traj: UnicycleTrajectory, f, n: int = 2001):
     """Maximum of ``f(state)`` over [0, T]: a dense grid, then a bounded 1-D refinement. Of
     equal peaks, the earliest."""
     t = np.linspace(0.0, traj.T, n)
     vals = f(traj.evaluate(t))
-    # The earliest of peaks equal within rounding (a symmetric trajectory peaks twice): argmax
-    # alone would pick whichever this CPU rounds a few ulps higher.
-    top = np.max(vals)
-    i = int(np.flatnonzero(vals >= top - TIE * abs(top))[0])
+    i = first_max(vals)  # a symmetric trajectory peaks twice: the earliest
     lo, hi = t[max(i - 1, 0)], t[min(i + 1, n - 1)]
     if hi > lo:
         from scipy.optimize import minimize_scalar  # see trajgen/__init__.py

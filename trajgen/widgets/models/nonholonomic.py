@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._extrema import first_max, first_min
 from ...flatness import V_SINGULAR, flat_to_state_input
 
 #: The fixed end points of the curve [m].
@@ -141,13 +142,13 @@ def nonholonomic_frame(
     # The speed minimum decides whether the curve has a cusp; a fine grid finds it reliably.
     fine_t = np.linspace(0.0, T, 4001)
     fine = unicycle_along(control, T, fine_t)
-    i_min = int(np.argmin(fine["V"]))
+    i_min = first_min(fine["V"])  # a symmetric curve: of its two equal extremes, the first
     min_V, t_min_V = float(fine["V"][i_min]), float(fine_t[i_min])
     mean_V = float(np.mean(fine["V"]))
     cusp = min_V < CUSP_FRACTION * mean_V
     w_fine = np.abs(fine["omega"])
     w_fine = np.where(np.isnan(w_fine), 0.0, w_fine)  # 0/0: stopped on a straight line
-    i_peak = int(np.argmax(w_fine))
+    i_peak = first_max(w_fine)
 
     too_fast = (mid_omega > omega_max) | (mid["V"] < CUSP_FRACTION * mean_V)
     ta = np.linspace(0.0, T, n_arrows)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._extrema import first_max, first_min
 from ...flatness import FlatnessSingularity, plan_unicycle
 from ...timescaling import check_limits
 from .plots import break_wraps, trajectory_series
@@ -104,7 +105,7 @@ def pipeline_explorer_frame(V=0.5, theta_deg=-90.0, T=15.0, n=401) -> dict:
     except FlatnessSingularity:
         # The speed touches zero somewhere: peaks of what is defined, from the samples.
         w = np.abs(s["omega"])
-        iv, iw = int(np.argmax(s["V"])), int(np.nanargmax(w)) if np.any(np.isfinite(w)) else 0
+        iv, iw = first_max(s["V"]), first_max(w) if np.any(np.isfinite(w)) else 0
         frame["peaks"] = {
             "V": float(s["V"][iv]),
             "t_V": float(s["t"][iv]),
@@ -113,7 +114,7 @@ def pipeline_explorer_frame(V=0.5, theta_deg=-90.0, T=15.0, n=401) -> dict:
         }
     # Where the speed is smallest, on a grid fine enough to catch a hairpin between samples.
     dense = trajectory_series(traj, 4001)
-    i_min = int(np.argmin(dense["V"]))
+    i_min = first_min(dense["V"])  # the homework is symmetric: slowest twice, the first
     v_min, t_min = float(dense["V"][i_min]), float(dense["t"][i_min])
     if V == 0:
         frame["message"] = (
