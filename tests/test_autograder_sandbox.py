@@ -428,6 +428,20 @@ def test_the_kernel_has_a_loopback_of_its_own_and_no_network():
     assert ex.isolation == {"network": True, "files": "namespace", "note": ""}
 
 
+def test_the_kernel_starts_without_a_debugger_and_runs_as_before():
+    """ipykernel imports debugpy to offer a debugger, which grading never uses: the kernel's
+    program makes it unimportable (a tenth of a second of every kernel's start)."""
+    cells = [
+        "import sys\nprint(sys.modules.get('debugpy', 'never imported'))",
+        "print(type(get_ipython().kernel).__name__, hasattr(get_ipython().kernel, 'debugger'))",
+        "import numpy as np\nprint(np.arange(3).sum())",
+    ]
+    debugpy, kernel, numpy = run(cells).runs
+    assert debugpy.stdout.strip() == "None"
+    assert kernel.stdout.strip() == "IPythonKernel False"
+    assert numpy.status == "ok" and numpy.stdout.strip() == "3"
+
+
 def test_nothing_written_in_one_run_is_there_in_the_next():
     cells = [
         "import glob, os, pwd\n"

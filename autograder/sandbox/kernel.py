@@ -61,6 +61,19 @@ LAUNCHER = Path(__file__).with_name("launch.py")
 _ISOLATION: list[Isolation] = []
 
 
+#: The kernel's program: ``ipykernel_launcher``'s, with debugpy made unimportable first. A grading
+#: kernel is never debugged, and ipykernel would otherwise import debugpy (a tenth of a second of
+#: every kernel's start) to offer it.
+KERNEL_MAIN = (
+    "import sys\n"
+    "if sys.path[0] == '':\n"
+    "    del sys.path[0]\n"
+    "sys.modules['debugpy'] = None\n"
+    "from ipykernel import kernelapp\n"
+    "kernelapp.launch_new_instance()\n"
+)
+
+
 def launcher_argv(config: dict) -> list[str]:
     """The command of :mod:`.launch` with ``config``, to be followed by the kernel's."""
     return [sys.executable, "-I", "-S", str(LAUNCHER), json.dumps(config)]
@@ -280,7 +293,7 @@ class Sandbox:
             "cwd": str(self.work),
             "view": self.view,
         }
-        kernel = [*self.interpreter.argv, "-m", "ipykernel_launcher", "-f", connection_file]
+        kernel = [*self.interpreter.argv, "-c", KERNEL_MAIN, "-f", connection_file]
         return [*launcher_argv(config), *kernel, *extra]
 
     def kernel_manager(self) -> SandboxKernelManager:
