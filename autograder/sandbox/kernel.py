@@ -61,16 +61,12 @@ LAUNCHER = Path(__file__).with_name("launch.py")
 _ISOLATION: list[Isolation] = []
 
 
-#: The kernel's program: ``ipykernel_launcher``'s, with debugpy made unimportable first. A grading
+#: The kernel's program: ``ipykernel_launcher``, run after making debugpy unimportable. A grading
 #: kernel is never debugged, and ipykernel would otherwise import debugpy (a tenth of a second of
 #: every kernel's start) to offer it.
 KERNEL_MAIN = (
-    "import sys\n"
-    "if sys.path[0] == '':\n"
-    "    del sys.path[0]\n"
-    "sys.modules['debugpy'] = None\n"
-    "from ipykernel import kernelapp\n"
-    "kernelapp.launch_new_instance()\n"
+    "import runpy, sys; sys.modules['debugpy'] = None; "
+    "runpy.run_module('ipykernel_launcher', run_name='__main__', alter_sys=True)"
 )
 
 
