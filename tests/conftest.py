@@ -57,10 +57,12 @@ SLOW_TESTS = {
 SLOW_MODULES = {
     "test_autograder_adversarial",
     "test_autograder_batch",
+    "test_autograder_class_report",
     "test_autograder_cli",
     "test_autograder_example",
     "test_autograder_grade",
     "test_autograder_gradescope",
+    "test_autograder_isolation",
     "test_autograder_misconceptions",
     "test_autograder_real_code",
     "test_autograder_sandbox",
