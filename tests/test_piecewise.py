@@ -59,6 +59,28 @@ def test_flat_is_the_evaluation_call_under_its_lesson_name():
     assert traj.flat(2.0).shape == (2,) and traj(t).shape == (31, 2)
 
 
+@pytest.mark.parametrize("make", [spline, plan])
+def test_derivatives_are_the_evaluation_calls_stacked(make):
+    pp = make()
+    ref = as_ppoly(pp)
+    for t in (np.linspace(0.0, pp.T, 31), pp.breaks[1], 0.4 * pp.T, [[0.0, pp.T]]):
+        got = pp.derivatives(t, 5)  # past the degree of a cubic: zeros, as pp(t, 5) gives
+        assert got.shape == (6,) + pp(t).shape
+        for k in range(6):
+            np.testing.assert_array_equal(got[k], pp(t, k))
+            np.testing.assert_allclose(got[k], ref(t, nu=k), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match=r"`t` must lie in \[0, T\]"):
+        pp.derivatives(pp.T + 1.0, 2)
+    with pytest.raises(ValueError, match=r"`upto` must be >= 0; got -1"):
+        pp.derivatives(0.0, -1)
+
+
+def test_derivatives_of_a_scalar_spline_have_no_coordinate_axis():
+    pp = min_derivative_trajectory([0.0, 1.0, 3.0], [1.0, 2.0], order=3)
+    assert pp.derivatives(0.5, 2).shape == (3,)
+    assert pp.derivatives([0.5, 1.5], 2).shape == (3, 2)
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     st.lists(st.floats(-3, 3), min_size=8, max_size=8),

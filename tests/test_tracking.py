@@ -276,7 +276,8 @@ def test_disturbance_rejects_bad_input():
 
 
 def test_controllers_reject_bad_input(ref):
-    with pytest.raises(TypeError, match=r"`traj` must be a trajectory with .flat\(t, k\) and .T"):
+    wanted = r"`traj` must be a trajectory with .flat\(t, k\), .derivatives\(t, upto\) and .T"
+    with pytest.raises(TypeError, match=wanted):
         open_loop([1, 2, 3])
     with pytest.raises(TypeError, match=r"`traj` must be a trajectory .*; got dict"):
         TrackingController({})

@@ -285,7 +285,7 @@ class UnicycleTrajectory(PiecewisePolynomial):
         trajgen.flatness.FlatnessSingularity: speed V = ... m/s is below v_min = 1e-06 ...
         """
         t = np.asarray(t, dtype=float)
-        p, v, a = (self(t, k) for k in range(3))
+        p, v, a = self.derivatives(t, 2)
         theta, V, omega = flat_to_state_input(
             v[..., 0], v[..., 1], a[..., 0], a[..., 1], v_min=v_min, at_rest=at_rest
         )

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import finite_array, integer
-from .polynomial import ORDERS, _check_order, _falling, derivative_cost_matrix
+from .polynomial import ORDERS, _check_order, _derivative_factors, derivative_cost_matrix
 
 #: Relative slack [-] on the time interval: ``t`` may lie ``T_TOL * max(T, 1)`` outside [0, T]
 #: (a time computed as a sum of durations lands a rounding error past T).
@@ -96,19 +96,50 @@ class PiecewisePolynomial:
             for a scalar time (without the last axis for 1-D waypoints).
         """
         k = integer("derivative", derivative, 0)
+        return self._horner(*self._locate(t), k)
+
+    def derivatives(self, t, upto: int) -> np.ndarray:
+        """Derivatives 0, 1, ..., ``upto`` at ``t``, with the times checked and located once.
+
+        Returns
+        -------
+        ndarray
+            Shape ``(upto + 1,) + shape``, ``shape`` that of one derivative; entry ``k`` is
+            ``self(t, k)``.
+
+        Examples
+        --------
+        >>> pp = PiecewisePolynomial([0.0, 2.0], [[[0.0], [0.0], [1.0]]])
+        >>> pp.derivatives(1.5, 2)
+        array([[2.25],
+               [3.  ],
+               [2.  ]])
+        """
+        upto = integer("upto", upto, 0)
+        where = self._locate(t)
+        return np.stack([self._horner(*where, k) for k in range(upto + 1)])
+
+    def _locate(self, t):
+        """``t`` checked, with the segment and local time of each entry (flattened)."""
         t = finite_array("t", t)
         tol = T_TOL * max(self.T, 1.0)
         if t.size and (t.min() < -tol or t.max() > self.T + tol):
             raise ValueError(
                 f"`t` must lie in [0, T] = [0, {self.T:g}]; got {t.min():g}..{t.max():g}"
             )
-        n_seg, n_coef, d = self.coeffs.shape
-        seg = np.clip(np.searchsorted(self.breaks, t.ravel(), side="right") - 1, 0, n_seg - 1)
-        tau = t.ravel() - self.breaks[seg]
-        out = np.zeros((tau.size, d))
-        for j in range(n_coef - 1, k - 1, -1):  # Horner on the k-th derivative, highest power first
-            out = out * tau[:, None] + self.coeffs[seg, j] * _falling(j, k)
-        out = out.reshape(t.shape + (d,))
+        times = t.ravel()
+        last = len(self.coeffs) - 1
+        seg = np.clip(np.searchsorted(self.breaks, times, side="right") - 1, 0, last)
+        return t.shape, seg, times[:, None] - self.breaks[seg, None]
+
+    def _horner(self, shape, seg, tau, k: int) -> np.ndarray:
+        n_coef, d = self.coeffs.shape[1:]
+        # The k-th derivative's coefficients of tau^0 .. tau^(n - 1 - k), for each time's segment.
+        c = self.coeffs[seg, k:] * _derivative_factors(n_coef, k)[:, None]
+        out = np.zeros((len(seg), d))
+        for j in range(n_coef - k - 1, -1, -1):  # highest power first
+            out = out * tau + c[:, j]
+        out = out.reshape(shape + (d,))
         return out[..., 0] if self.scalar else out
 
     def cost(self, order: int | None = None) -> float:

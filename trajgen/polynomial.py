@@ -6,6 +6,7 @@ Coefficients are always in **increasing** powers, ``a[i]`` multiplies ``t**i`` (
 
 from __future__ import annotations
 
+import functools
 import numbers
 
 import numpy as np
@@ -23,6 +24,15 @@ def _falling(j, k):
     for m in range(k):
         out = out * (j - m)
     return np.where(j >= k, out, 0.0)
+
+
+@functools.cache
+def _derivative_factors(n_coeffs: int, k: int) -> np.ndarray:
+    """``_falling(j, k)`` for ``j = k .. n_coeffs - 1``, read-only: the factors the k-th derivative
+    puts on the powers it keeps (every evaluation of a trajectory asks for one of a few tables)."""
+    out = _falling(np.arange(k, n_coeffs), k)
+    out.setflags(write=False)
+    return out
 
 
 def _check_order(order) -> int:

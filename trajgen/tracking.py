@@ -32,10 +32,10 @@ def _steps(T, dt):
 
 
 def _check_traj(traj):
-    if not (hasattr(traj, "flat") and hasattr(traj, "T")):
+    if not all(hasattr(traj, name) for name in ("flat", "derivatives", "T")):
         raise TypeError(
-            "`traj` must be a trajectory with .flat(t, k) and .T (e.g. from plan_unicycle); "
-            f"got {type(traj).__name__}"
+            "`traj` must be a trajectory with .flat(t, k), .derivatives(t, upto) and .T (e.g. "
+            f"from plan_unicycle); got {type(traj).__name__}"
         )
     return traj
 
@@ -46,7 +46,7 @@ def reference_at(traj, t):
     Parameters
     ----------
     traj : UnicycleTrajectory
-        Anything with ``.flat(t, k)`` (k-th derivative of (x, y)) and ``.T``.
+        Anything with ``.derivatives(t, upto)`` (derivatives of (x, y)) and ``.T``.
     t : float
         Time [s]; clipped to [0, T].
 
@@ -67,7 +67,7 @@ def reference_at(traj, t):
     [1.570796, 0.0, 0.0]
     """
     t = min(max(float(t), 0.0), traj.T)
-    p, v, a = (traj.flat(t, k) for k in range(3))
+    p, v, a = traj.derivatives(t, 2)
     theta, V, omega = flat_to_state_input(v[0], v[1], a[0], a[1], at_rest="nan")
     if np.isnan(theta):
         theta, omega = float(np.arctan2(a[1], a[0])), 0.0

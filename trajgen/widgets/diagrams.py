@@ -172,7 +172,7 @@ def plot_min_snap(pp: PiecewisePolynomial, waypoints, n: int = 601) -> StaticPlo
             f"a trajectory of dimension {pp.coeffs.shape[2]}"
         )
     t = np.linspace(0.0, pp.T, n)
-    p, v, a = (pp(t, k) for k in range(3))
+    p, v, a = pp.derivatives(t, 2)
     fig = new_figure(10.0, 3.6)
     ax_p, ax_r = fig.subplots(1, 2)
     lines = {}
