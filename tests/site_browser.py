@@ -235,15 +235,22 @@ _AXE_RUN = """async (rules) => {
 }"""
 
 #: The axe rules whose verdict a narrower window can change: what scrolls, how large a target
-#: is, whether zoom is allowed, what text now lies over. The rest read the document, which a
-#: resize leaves as it was.
+#: is, whether zoom is allowed. The rest read the document, which a resize leaves as it was.
+#: Colour contrast changes only where the width changes a colour (the theme's do not, on the
+#: book's pages): :data:`WIDTH_COLOUR_RULES` are run again only where the resize did.
 LAYOUT_RULES = (
-    "color-contrast",
     "scrollable-region-focusable",
     "target-size",
     "meta-viewport",
     "meta-viewport-large",
 )
+WIDTH_COLOUR_RULES = ("color-contrast",)
+
+#: Every element's colours as the page now shows them, for telling whether a resize changed one.
+COLOURS = """() => [...document.querySelectorAll('body *')].map((e) => {
+  const s = getComputedStyle(e);
+  return [s.color, s.backgroundColor, s.backgroundImage, s.opacity].join(' ');
+})"""
 
 
 def check_accessibility(page, axe_source: str, rules=None) -> list[Problem]:

@@ -31,7 +31,9 @@ import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
     CHROMIUM,
+    COLOURS,
     LAYOUT_RULES,
+    WIDTH_COLOUR_RULES,
     Problem,
     check_accessibility,
     check_figures,
@@ -357,7 +359,8 @@ _NARROW = """() => ({
 
 def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
     """The page at 400 px wide (a phone): its figures checked, and axe's rules that depend on
-    the layout run again there."""
+    the layout run again there (colour contrast too if the width changed a colour)."""
+    colours = page.evaluate(COLOURS)
     page.set_viewport_size({"width": 400, "height": 900})
     page.wait_for_timeout(200)  # the figures refit on the resize event
     try:
@@ -375,7 +378,9 @@ def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
         if fig["scrolls"] and fig["tabindex"] != "0":
             detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
             problems.append(Problem("narrow-figure", detail))
-    problems.extend(check_accessibility(page, axe, LAYOUT_RULES))
+    recoloured = page.evaluate(COLOURS) != colours
+    rules = LAYOUT_RULES + (WIDTH_COLOUR_RULES if recoloured else ())
+    problems.extend(check_accessibility(page, axe, rules))
     return len(seen["figures"]), problems
 
 
@@ -388,6 +393,27 @@ def test_figures_stay_legible_on_a_narrow_screen(visits):
     assert _figures_worked(visits, "narrow") >= 10
     failures = _failures(visits, "narrow")
     assert not failures, "\n".join(failures)
+
+
+def test_a_colour_that_the_width_changes_is_checked_on_the_narrow_screen(
+    site, browser, axe, tmp_path
+):
+    """Contrast is checked again at 400 px only where the resize changed a colour: text that
+    turns pale on a phone passes at full width and must fail there."""
+    context, blocker = browser
+    copy = tmp_path / "site"
+    shutil.copytree(site, copy)
+    page = min(_figure_pages(copy), key=lambda p: p.stat().st_size)
+    pale = "<style>@media (max-width: 500px) { main p { color: #d0d0d0; } }</style>"
+    html = page.read_text(encoding="utf8").replace("</head>", pale + "</head>", 1)
+    page.write_text(html, encoding="utf8")
+    with serve(copy) as base:
+        report = check_page(context, blocker, copy, base, _url(base, copy, page))
+        wide = check_accessibility(report.page, axe, WIDTH_COLOUR_RULES)
+        _, narrow = _narrow(report.page, axe)
+        report.page.close()
+    assert not wide and not report.problems, wide + report.problems
+    assert any(p.detail.startswith("color-contrast") for p in narrow), narrow
 
 
 def test_a_chapter_opened_from_disk_works_too(site, browser):
