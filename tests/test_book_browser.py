@@ -206,8 +206,10 @@ def _save_failure(report, root: Path, page: Path, prefix: str = "") -> None:
     (ARTIFACTS / f"{stem}.log").write_text("\n".join(lines) + "\n", encoding="utf8")
 
 
-def _figure_pages(root: Path) -> list[Path]:
-    return [p for p in pages_of(root) if 'class="tg-static"' in p.read_text(encoding="utf8")]
+def _figure_page(root: Path) -> Path:
+    """The lightest page with a static figure: what the checks of one page are tried on."""
+    pages = [p for p in pages_of(root) if 'class="tg-static"' in p.read_text(encoding="utf8")]
+    return min(pages, key=lambda p: p.stat().st_size)
 
 
 # -- the site as built
@@ -403,7 +405,7 @@ def test_a_colour_that_the_width_changes_is_checked_on_the_narrow_screen(
     context, blocker = browser
     copy = tmp_path / "site"
     shutil.copytree(site, copy)
-    page = min(_figure_pages(copy), key=lambda p: p.stat().st_size)
+    page = _figure_page(copy)
     pale = "<style>@media (max-width: 500px) { main p { color: #d0d0d0; } }</style>"
     html = page.read_text(encoding="utf8").replace("</head>", pale + "</head>", 1)
     page.write_text(html, encoding="utf8")
@@ -420,7 +422,7 @@ def test_a_chapter_opened_from_disk_works_too(site, browser):
     """A reader with the site on a USB stick opens it as file://, with no server at all."""
     context, blocker = browser
     base = site.as_uri() + "/"
-    page = _figure_pages(site)[0]
+    page = _figure_page(site)
     report = check_page(context, blocker, site, base, _url(base, site, page))
     n, figure_problems = check_figures(report.page)
     report.problems.extend(figure_problems)
@@ -464,7 +466,7 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_
     context, blocker = browser
     copy = tmp_path / "site"
     shutil.copytree(site, copy)
-    page = _figure_pages(copy)[0]
+    page = _figure_page(copy)
     with serve(copy) as base:
         clean = check_page(context, blocker, copy, base, _url(base, copy, page), axe)
         _, clean_figures = check_figures(clean.page)
