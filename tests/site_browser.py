@@ -362,12 +362,20 @@ def check_page(
     return report
 
 
+#: How far a static figure's readout reaches past the figure's width [px].
+_READOUT_OVERFLOW = """(fig) => {
+  const r = fig.querySelector('.tg-readout');
+  return r ? r.scrollWidth - r.clientWidth : 0;
+}"""
+
+
 def check_figures(page) -> tuple[int, list[Problem]]:
     """Scrub and play every static figure on ``page``; returns (figures, problems).
 
     A figure passes when moving its range input (to the middle and to the last frame) changes
-    the displayed ``img.tg-frame`` and the new frame decodes, and when Play advances the frame on
-    its own.
+    the displayed ``img.tg-frame`` and the new frame decodes, when Play advances the frame on
+    its own, and when the readout of each frame shown fits the figure's width (what sticks out
+    is cut off by the page's output area).
     """
     problems = []
     figures = page.locator(".tg-static")
@@ -380,9 +388,14 @@ def check_figures(page) -> tuple[int, list[Problem]]:
         first = frame.get_attribute("src")
         last = int(rng.get_attribute("max"))
         shown = set()
+        wider = fig.evaluate(_READOUT_OVERFLOW)  # the opening frame's, then the others'
         for i in sorted({last // 2, last}):  # the middle too: a sweep may end where it began
             rng.fill(str(i))
             shown.add(frame.get_attribute("src"))
+            wider = max(wider, fig.evaluate(_READOUT_OVERFLOW))
+        if wider > 1:
+            detail = f"{name}: the readout is {wider} px wider than the figure"
+            problems.append(Problem("figure-readout", detail))
         decoded = frame.evaluate("i => i.decode().then(() => i.naturalWidth > 0, () => false)")
         if shown == {first} or not decoded:
             problems.append(Problem("figure-scrub", f"{name}: the range input did not change it"))

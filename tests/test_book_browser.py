@@ -457,6 +457,8 @@ def _break_page(html: str) -> str:
     injected = "".join(s.replace("{image}", image) for s in BREAKAGE.values())
     html = html.replace("</main>", injected + "</main>", 1)
     html = html.replace("vendor/mathjax/tex-mml-chtml.js", "vendor/mathjax/not-there.js")
+    # A readout wider than its figure is cut off.
+    html = html.replace("</main>", "<style>.tg-readout table{width:3000px}</style></main>", 1)
     # A figure whose animation shows the same picture on every frame cannot be scrubbed.
     first = re.search(r'"src": \["(data:image/png;base64,[^"]+)"', html).group(1)
     return re.sub(r'"data:image/png;base64,[^"]+"', f'"{first}"', html)
@@ -480,7 +482,7 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_
     kinds = {p.kind for p in new}
     missing = (set(BREAKAGE) | MATH_BREAKAGE) - kinds
     assert not missing, f"the checker missed {missing}; it reported {sorted(map(str, new))}"
-    assert {"figure-scrub", "figure-play"} <= kinds
+    assert {"figure-scrub", "figure-play", "figure-readout"} <= kinds
     assert any("no-such-page.html" in p.detail for p in new)
     assert any("cdn.example.org" in p.detail for p in new)
     assert any("deliberately broken page" in p.detail for p in new)

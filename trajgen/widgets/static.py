@@ -42,7 +42,8 @@ _STYLE = (
     ".tg-static table.tg-readout{margin:0.3em 0}"
     ".tg-static table.tg-readout td,.tg-static table.tg-readout th{padding:0.05em 0.45em;"
     "text-align:right;font-variant-numeric:tabular-nums}"
-    ".tg-static table.tg-readout th,.tg-static table.tg-readout td:first-child{white-space:nowrap}"
+    # Row names stay on one line; long headings wrap, so that a wide table still fits the figure.
+    ".tg-static table.tg-readout td:first-child{white-space:nowrap}"
     "@media (max-width:600px){.tg-static .tg-readout{font-size:0.85em}}"
     ".tg-static .tg-controls{display:flex;align-items:center;gap:0.5em}"
     ".tg-static .tg-controls input{flex:1 1 auto;min-width:5em;max-width:36em}"
