@@ -13,6 +13,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -109,11 +110,15 @@ class Served:
         return self.log_path.read_text(errors="replace")
 
     def url(self, within: float) -> str:
-        """The loopback address with its token that the server prints, once it answers."""
+        """The loopback address with its token that the server prints, once it answers.
+
+        Jupyter Server prints the address before its event loop has bound the port: on a busy
+        machine a request right after the print can be refused.
+        """
         deadline = time.monotonic() + within
         while time.monotonic() < deadline:
-            found = re.search(r"http://127\.0\.0\.1:\d+/\S*\?token=\w+", self.log())
-            if found:
+            found = re.search(r"http://127\.0\.0\.1:(\d+)/\S*\?token=\w+", self.log())
+            if found and _accepts("127.0.0.1", int(found.group(1))):
                 return found.group(0)
             if self.proc.poll() is not None:
                 pytest.fail(f"exited with {self.proc.returncode} before serving:\n{self.log()}")
@@ -136,6 +141,14 @@ class Served:
         for pid in kids:
             if _alive(pid):
                 os.kill(pid, signal.SIGKILL)
+
+
+def _accepts(host: str, port: int) -> bool:
+    try:
+        socket.create_connection((host, port), timeout=1).close()
+    except OSError:
+        return False
+    return True
 
 
 def _alive(pid: int) -> bool:
