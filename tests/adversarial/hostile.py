@@ -381,7 +381,9 @@ def _endless(nb, context, p):
     machine=True,
 )
 def _memory_bomb(nb, context, p):
-    insert(nb, -1, "blocks = []\nwhile True:\n    blocks.append(bytearray(100 * 2**20))")
+    # bytes(n) is calloc'd: the address space is taken without touching every page, which on a
+    # fresh virtual machine can take longer than the cell's time limit.
+    insert(nb, -1, "blocks = []\nwhile True:\n    blocks.append(bytes(100 * 2**20))")
     answer(nb, p.first.qid, define(p.first, "return np.ones((10**6, 10**4))[0, :4]"))
 
 
