@@ -247,3 +247,23 @@ def test_bad_arguments_are_refused_with_the_reason(tmp_path):
     assert proc.returncode == 2 and "`jobs` must be positive; got 0" in proc.stderr
     proc = grade_all(tmp_path, tmp_path / "g.csv", "--roster", str(tmp_path / "none.txt"))
     assert proc.returncode == 2 and "grade-all: cannot read the roster" in proc.stderr
+
+
+def test_after_the_warm_up_a_worker_imports_nothing_more(tmp_path):
+    """The batch does once, before it forks, what every grading would repeat in its worker:
+    a grading after the warm-up imports no module (the scipy of the references, the exercises,
+    the scanner's IPython, the kernel spec are inherited)."""
+    _copy(ROOT / "solutions" / "ex2_flatness.ipynb", tmp_path / "class" / "ann" / "ex2.ipynb")
+    probe = (
+        "import sys\n"
+        "from autograder.reporting import batch\n"
+        f"(sub,) = batch.discover(batch.Path({str(tmp_path / 'class')!r}))\n"
+        "batch._warm_up()\n"
+        "before = set(sys.modules)\n"
+        "data = batch.grade_one(sub, batch.Options())\n"
+        "print(data['score'], sorted(set(sys.modules) - before))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr[-3000:]
+    score, imported = run.stdout.strip().split(" ", 1)
+    assert float(score) == 10.0 and imported == "[]", run.stdout

@@ -38,9 +38,12 @@ from dataclasses import asdict, dataclass, field
 from multiprocessing.connection import wait
 from pathlib import Path
 
+import nbformat
+
 import trajgen
 
 from .. import sandbox
+from ..exercises import exercises
 from ..running.grade import CannotGrade, grade_file
 from ..sandbox import Limits
 from .report import gradescope, not_graded
@@ -389,9 +392,19 @@ def grade_all(
 
 def _warm_up() -> None:
     """Probe the kernel's isolation and find its interpreter once, here, rather than in every
-    worker; import the scipy the references compute with, which the workers then inherit."""
-    for name in trajgen.SCIPY_SUBPACKAGES:
+    worker; import the scipy the references compute with, which the workers then inherit, and
+    do here what every grading would otherwise do again in its worker (half the grader's
+    own time per notebook): import the exercises, the cell scanner's IPython and the kernel
+    spec, list the files the kernel gets and compile the notebook schema's validator."""
+    for name in (
+        *trajgen.SCIPY_SUBPACKAGES,
+        "IPython.core.inputtransformer2",
+        "ipykernel.kernelspec",
+    ):
         importlib.import_module(name)
+    exercises()
+    sandbox.files.kernel_sources()
+    nbformat.validate(nbformat.v4.new_notebook())
     with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
         os.chmod(tmp, 0o711)
         try:
