@@ -4,6 +4,7 @@ results.json beside each notebook, progress, and resuming an interrupted batch."
 import csv
 import hashlib
 import json
+import os
 import re
 import shutil
 import signal
@@ -267,3 +268,24 @@ def test_after_the_warm_up_a_worker_imports_nothing_more(tmp_path):
     assert run.returncode == 0, run.stderr[-3000:]
     score, imported = run.stdout.strip().split(" ", 1)
     assert float(score) == 10.0 and imported == "[]", run.stdout
+
+
+def test_a_broken_exercise_module_gives_every_submission_a_row_with_the_reason(tmp_path):
+    """The warm-up before the workers fork reads the exercises too; a module of an extra folder
+    that defines no exercise must not stop the batch there."""
+    extra = tmp_path / "extra"
+    extra.mkdir()
+    (extra / "exbad.py").write_text("X = 1\n")
+    _copy(SOLUTION1, tmp_path / "class" / "ann" / "ex1_cubic.ipynb")
+    cmd = [sys.executable, "-m", "autograder", "grade-all", str(tmp_path / "class")]
+    proc = subprocess.run(
+        [*cmd, "--csv", str(tmp_path / "g.csv")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "AUTOGRADER_EXERCISES": str(extra)},
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (row,) = read_csv(tmp_path / "g.csv")
+    assert row["status"] == "grader_error"
+    assert f"exercise module {extra / 'exbad.py'} defines no EXERCISE" in row["message"]

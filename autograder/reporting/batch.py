@@ -402,8 +402,11 @@ def _warm_up() -> None:
         "ipykernel.kernelspec",
     ):
         importlib.import_module(name)
-    exercises()
-    sandbox.files.kernel_sources()
+    try:
+        exercises()
+        sandbox.files.kernel_sources()
+    except Exception:  # a broken exercise module (AUTOGRADER_EXERCISES): each grading says so
+        pass
     nbformat.validate(nbformat.v4.new_notebook())
     with sandbox.account() as acct, tempfile.TemporaryDirectory(prefix="autograder-") as tmp:
         os.chmod(tmp, 0o711)
