@@ -90,8 +90,9 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check .
 
 # tests/test_book_browser.py runs `make book` itself when _build/html is missing or stale.
+# Chromium, when missing, is installed behind the first tests: the browser tests wait for it.
 test: $(STAMP) lint
-	@bash scripts/ensure-chromium
+	@bash scripts/ensure-chromium --background
 	$(TEST_ENV) $(BIN)/pytest tests chapters solutions exercises --nbval-lax $(PYTEST_PARALLEL)
 
 # The edit loop: lint and the fast tests (no browser, no JupyterLab, no book build, no slow test).

@@ -25,7 +25,8 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-from chromium_launch import CHROMIUM, CHROMIUM_ARGS  # noqa: E402,F401  (re-exported)
+import pytest
+from chromium_launch import CHROMIUM, CHROMIUM_ARGS, chromium_missing  # noqa: E402,F401
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book"))
 from offline_site import is_placeholder  # noqa: E402  (the build's own notion of a placeholder)
@@ -103,6 +104,9 @@ def chromium(profile: Path):
     """
     from playwright.sync_api import sync_playwright
 
+    missing = chromium_missing()
+    if missing:
+        pytest.fail(missing)
     with sync_playwright() as p:
         context = p.chromium.launch_persistent_context(
             str(profile),

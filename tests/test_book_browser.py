@@ -30,7 +30,6 @@ import pytest
 import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
-    CHROMIUM,
     COLOURS,
     LAYOUT_RULES,
     WIDTH_COLOUR_RULES,
@@ -167,11 +166,6 @@ def _snapshot(built: Path, build: dict, tmp_path_factory) -> Path:
 # which later tests (and the figures' Throttle) would take for a kernel's event loop.
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
-    if not Path(CHROMIUM).exists():
-        pytest.fail(
-            f"{CHROMIUM} is missing; `make test` installs it as root, or run: "
-            "sudo apt-get update && sudo apt-get install -y chromium chromium-driver"
-        )
     with chromium(tmp_path_factory.mktemp("chromium-profile")) as (context, blocker):
         yield context, blocker
 
