@@ -510,6 +510,27 @@ def test_memory_over_the_limit_fails_in_the_cell_and_the_kernel_goes_on():
     assert ex.runs[1].status == "ok" and ex.runs[1].stdout.strip() == "1000000.0"
 
 
+def test_processes_that_together_hold_more_than_the_memory_limit_are_stopped():
+    """The address-space limit bounds each process; forked children that each stay below it
+    are added up by the watchdog (resident memory, shared pages once), which stops the kernel.
+    The notebook is run again without that cell."""
+    cells = [
+        "import os, time\n"
+        "for i in range(4):\n"
+        "    if os.fork() == 0:\n"
+        "        block = bytearray(300 * 2**20)  # touched, so resident\n"
+        "        time.sleep(60)\n"
+        "        os._exit(0)\n"
+        "time.sleep(30)",
+        "print('after')",
+    ]
+    ex = run(cells, memory=1024, cell=20)
+    assert ex.runs[0].status == "died" and ex.runs[0].limit == "memory"
+    held, unit = ex.runs[0].limit_detail.split(" ", 1)
+    assert int(held) > 1024 and unit == "MB resident"
+    assert ex.runs[1].stdout.strip() == "after"
+
+
 def test_printed_output_is_truncated_and_a_flood_stops_the_kernel():
     cells = [
         "print('a' * 50_000)",
