@@ -531,6 +531,33 @@ def test_processes_that_together_hold_more_than_the_memory_limit_are_stopped():
     assert ex.runs[1].stdout.strip() == "after"
 
 
+def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
+    cells = ["with open('big.bin', 'wb') as f:\n    f.write(b'x' * (60 * 2**20))", "print('after')"]
+    ex = run(cells, disk=50)
+    first = ex.runs[0]
+    assert first.limit == "disk"
+    # The file stops growing at the limit (RLIMIT_FSIZE): the write fails, unless the watchdog,
+    # seeing 50 MB written, stops the kernel first.
+    assert (first.status, "File too large" in first.evalue) in (("error", True), ("died", False))
+    assert ex.runs[1].stdout.strip() == "after"
+
+
+def test_files_that_together_pass_the_disk_limit_stop_the_kernel():
+    cells = [
+        "import time\n"
+        "for i in range(8):\n"
+        "    with open(f'part{i}.bin', 'wb') as f:\n"
+        "        f.write(b'x' * (10 * 2**20))  # each below the limit\n"
+        "time.sleep(20)",
+        "print('after')",
+    ]
+    ex = run(cells, disk=50)
+    assert ex.runs[0].status == "died" and ex.runs[0].limit == "disk"
+    written, unit = ex.runs[0].limit_detail.split(" ", 1)
+    assert int(written) > 50 and unit == "MB written"
+    assert ex.runs[1].stdout.strip() == "after"
+
+
 def test_printed_output_is_truncated_and_a_flood_stops_the_kernel():
     cells = [
         "print('a' * 50_000)",
