@@ -5,6 +5,8 @@ import os
 import time
 from pathlib import Path
 
+import pytest
+
 CHROMIUM = "/usr/bin/chromium"
 #: Held by ``scripts/ensure-chromium --background`` (``make test``) while it installs Chromium
 #: behind the first tests; its output goes to the log.
@@ -57,3 +59,11 @@ def chromium_missing(within: float = 900.0) -> str | None:
         "sudo apt-get update && sudo apt-get install -y chromium chromium-driver"
     )
     return how + (f"\n{INSTALL_LOG}:\n{tail}" if tail else "")
+
+
+def require_chromium() -> None:
+    """Fail the test that needs Chromium, saying why, when :func:`chromium_missing` finds it
+    missing."""
+    missing = chromium_missing()
+    if missing:
+        pytest.fail(missing)

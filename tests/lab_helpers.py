@@ -27,9 +27,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import pytest
 from chromium_launch import CHROMIUM as _CHROMIUM
-from chromium_launch import CHROMIUM_ARGS, chromium_missing
+from chromium_launch import CHROMIUM_ARGS, require_chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path(_CHROMIUM)
@@ -916,9 +915,7 @@ def start_lab(request, name: str) -> Lab:
     """A JupyterLab server and a browser for one test module (call it from a module-scoped
     fixture); both are stopped when the module is done. Evidence of failures goes to
     ``test-artifacts/<name>``."""
-    missing = chromium_missing()
-    if missing:
-        pytest.fail(missing)
+    require_chromium()
     # A terminated run (a CI time-out sends SIGTERM) still tears the fixtures down.
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
         signal.signal(signal.SIGTERM, _interrupt)

@@ -25,8 +25,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-import pytest
-from chromium_launch import CHROMIUM, CHROMIUM_ARGS, chromium_missing  # noqa: E402,F401
+from chromium_launch import CHROMIUM, CHROMIUM_ARGS, require_chromium  # noqa: E402,F401
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book"))
 from offline_site import is_placeholder  # noqa: E402  (the build's own notion of a placeholder)
@@ -104,9 +103,7 @@ def chromium(profile: Path):
     """
     from playwright.sync_api import sync_playwright
 
-    missing = chromium_missing()
-    if missing:
-        pytest.fail(missing)
+    require_chromium()
     with sync_playwright() as p:
         context = p.chromium.launch_persistent_context(
             str(profile),
