@@ -79,11 +79,10 @@ SLOW_MODULES = {
 #: three workers of ``make test`` on two cores the order pairs the longest with the shortest.
 LONGEST = (
     "tests/test_book_browser.py",  # both editions of the book built, then browsed
+    "tests/test_lab_e2e.py",  # every chapter and exercise in JupyterLab, and the drags
+    "tests/test_autograder_grade.py",
     "tests/test_setup.py",  # two environments and two JupyterLab servers
     "tests/test_autograder_adversarial.py",  # a batch of hostile submissions
-    "tests/test_lab_drag.py",  # the drags, in a JupyterLab of its own
-    "tests/test_autograder_grade.py",
-    "tests/test_lab_e2e.py",  # every chapter and exercise in JupyterLab
 )
 
 

@@ -3,11 +3,14 @@
 Chapters: open, wait for the kernel, Run All, no cell shows an error; then every interactive
 figure (a displayed widget with a picture) has each of its controls worked by hand, keyboard on
 a slider handle, a click on a toggle or on Play, and the picture in the page must change, and
-its readout too where it has one. Exercises: run untouched; the self-check cells must print
-their "not done yet" feedback and the only tracebacks allowed are the stubs' NotImplementedError
-in cells tagged ``raises-exception``.
+its readout too where it has one. Last, in the same notebook, the figures are worked with the
+mouse on their canvas (:mod:`lab_pointer`): every handle dragged, a stroke drawn, a hover read
+out; a deliberately broken drag handler shows that those checks catch a wrong drag.
 
-One JupyterLab server and one browser serve all notebooks (session fixtures); both are shut
+Exercises: run untouched; the self-check cells must print their "not done yet" feedback and the
+only tracebacks allowed are the stubs' NotImplementedError in cells tagged ``raises-exception``.
+
+One JupyterLab server and one browser serve all notebooks (module fixtures); both are shut
 down also when a test fails. The served notebooks are copies in a temporary folder, so the
 committed ones never get outputs. A failing test leaves a screenshot, the browser console and
 the cells as run in ``test-artifacts/lab/`` beside the test report.
@@ -21,6 +24,7 @@ import time
 from functools import cache
 
 import pytest
+from handle_meaning import HANDLES
 from lab_helpers import (
     ROOT,
     Lab,
@@ -31,11 +35,19 @@ from lab_helpers import (
     start_lab,
     wait_widgets_rendered,
 )
+from lab_pointer import (
+    HANDLE_FIGURES,
+    STROKE_FIGURE,
+    check_every_handle,
+    check_handle_drag,
+    check_stroke_and_hover,
+    shown_figure,
+)
 
 CHAPTERS = sorted(ROOT.glob("chapters/*.ipynb"))
 EXERCISES = sorted(ROOT.glob("exercises/*.ipynb"))
 
-pytestmark = [pytest.mark.lab, pytest.mark.timeout(240)]
+pytestmark = [pytest.mark.lab, pytest.mark.timeout(360)]
 
 STUB_TAG = "raises-exception"
 # autograder.check prints "Question 1.2 (cubic_coeffs): not done yet - ..." for an unfinished
@@ -90,8 +102,20 @@ def _cell_problems(cells: list[dict], allow_stub_errors: bool) -> list[str]:
     return problems
 
 
+def _pointer_checks(nb, path) -> tuple[str, list[str]]:
+    """The mouse on the chapter's canvas, if its figure has handles or is drawn on: what was
+    done, and what went wrong."""
+    name = rel(path)
+    if name in HANDLE_FIGURES:
+        factory, setup = HANDLE_FIGURES[name]
+        return f"dragged {HANDLES[factory]}", check_every_handle(nb, factory, setup)
+    if name == STROKE_FIGURE[0]:
+        return "stroke, hover, press away", check_stroke_and_hover(nb, STROKE_FIGURE[1])
+    return "", []
+
+
 @pytest.mark.parametrize("path", CHAPTERS, ids=notebook_id)
-def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
+def test_chapter_runs_and_every_figure_answers_its_controls_and_the_mouse(lab, path):
     with opened(lab, path) as nb:
         t0 = time.monotonic()
         nb.open()
@@ -121,17 +145,23 @@ def test_chapter_runs_and_every_figure_answers_its_controls(lab, path):
         assert not missing, f"{rel(path)}:\n" + "\n".join(missing)
 
         reports, failures = nb.work_figures(figures, cells)
-
         t3 = time.monotonic()
+        done, pointer = _pointer_checks(nb, path)
+        failures += [f"mouse: {p}" for p in pointer]
+
+        t4 = time.monotonic()
         lines = [
             f"{rel(path)}: {len(reports)} figure(s) "
             f"[open to idle kernel {t1 - t0:.1f} s, run all {t2 - t1:.1f} s, "
-            f"figures {t3 - t2:.1f} s; {nb.unsettled} waits for a figure to rest ran out]"
+            f"controls {t3 - t2:.1f} s, mouse {t4 - t3:.1f} s; "
+            f"{nb.unsettled} waits for a figure to rest ran out]"
         ]
         for r in reports:
             lines.append(f"  {r.figure}" + ("" if r.has_readout else " (no readout)"))
             lines += [f"    {op}" for op in r.operations]
             lines += [f"    not operated: {o}" for o in r.other_inputs]
+        if done:
+            lines.append(f"  mouse: {done}; problems: {pointer or 'none'}")
         lab.summary += lines
         print("\n".join(lines))
 
@@ -178,6 +208,22 @@ def test_exercise_untouched_shows_not_done_feedback(lab, path):
         lab.summary.append(summary)
         print(summary)
         assert not problems, f"{rel(path)}:\n" + "\n".join(problems)
+
+
+def test_a_broken_drag_handler_fails_the_check(lab):
+    """The mouse checks are not blind: a handler that drops the vertical part of a drag is
+    caught."""
+    with opened(lab, ROOT / "chapters/03_nonholonomic.ipynb") as nb:
+        nb.open()
+        assert nb.run_all(), "Run All did not finish"
+        fig, problems = shown_figure(nb, "nonholonomic")
+        assert fig is not None, problems
+        fig.run(
+            "_h = next(h for h in _f.drag.handles if h.name == 'P1')\n"
+            "_h.drag = lambda x, y, p: {'p1x': x, 'p1y': p['p1y']}  # forgets y\n"
+        )
+        problems = check_handle_drag(fig, "P1")
+        assert any("p1y" in p and "the drag implies" in p for p in problems), problems
 
 
 def test_every_interactive_figure_is_shown_by_a_chapter():

@@ -1,7 +1,9 @@
-"""Dragging, drawing and hovering on the chapters' figures in a real JupyterLab.
+"""Dragging, drawing and hovering on the chapters' figures in a real JupyterLab, for the
+chapter tests of ``test_lab_e2e.py``: they run these on the notebook they have just run and
+worked, so each chapter is opened once.
 
-Each chapter is opened and run as a student does; its figure is an ipympl canvas. Playwright's
-mouse then works it: button down on a handle, a dozen moves, button up. For every handle:
+A figure is an ipympl canvas. Playwright's mouse works it: button down on a handle, a dozen
+moves, button up. For every handle:
 
 * the model's values change by what the drag implies in data coordinates (within a few
   pixels), computed here from the axes' box and limits, independently of the figure's code;
@@ -11,10 +13,7 @@ mouse then works it: button down on a handle, a dozen moves, button up. For ever
 A drag that starts away from every handle changes nothing. In chapter 4 a drawn stroke becomes
 the curve, and a hover near it moves the read-out point. The kernel is asked for the figure's
 state through the notebook's kernel connection (outside any cell); the figure is the cell's
-result, ``Out[n]``. A deliberately broken handler shows that the checks catch a wrong drag.
-
-One JupyterLab and one browser serve the module; failures leave evidence in
-``test-artifacts/lab-drag/``.
+result, ``Out[n]``. Each check returns what went wrong (empty when all is right).
 """
 
 from __future__ import annotations
@@ -22,14 +21,9 @@ from __future__ import annotations
 import json
 import math
 import re
-import time
-from contextlib import contextmanager
 
-import pytest
 from handle_meaning import HANDLES, MEANING
-from lab_helpers import ROOT, Lab, opened, start_lab, wait_widgets_rendered
-
-pytestmark = [pytest.mark.lab, pytest.mark.timeout(300)]
+from lab_helpers import NotebookPage, wait_widgets_rendered
 
 #: How far the checks let the model miss the drag [px]: rounding of pointer positions.
 TOLERANCE_PX = 3.0
@@ -39,12 +33,15 @@ MOVES = [(36, -24), (-36, 24), (36, 24), (-36, -24), (24, 0), (-24, 0)]
 #: Moves in a drag after the press (the brief: down, a dozen moves, up).
 STEPS = 12
 
-FIGURES = {
+#: The chapters whose figure has handles: the figure's factory and the controls to set first.
+HANDLE_FIGURES = {
     "chapters/01_path_vs_trajectory.ipynb": ("boundary_conditions", {}),
     "chapters/03_nonholonomic.ipynb": ("nonholonomic", {}),
     "chapters/06_time_scaling.ipynb": ("time_scaling", {}),
     "chapters/08_interactive_planner.ipynb": ("interactive_planner", {"via": True}),
 }
+#: The chapter whose figure is drawn on with the pointer.
+STROKE_FIGURE = ("chapters/04_flatness.ipynb", "flatness_explorer")
 # Printed by the kernel: the figure's controls and, per handle shown, where its dot is drawn
 # and its axes' box [px from the bottom left] and limits.
 PROBE = """
@@ -66,30 +63,6 @@ print(_json.dumps({{
     "times": [float(v) for v in getattr(_f, "frame", {{}}).get("series", {{}}).get("t", [])],
 }}))
 """
-
-
-@pytest.fixture(scope="module")
-def lab(request) -> Lab:
-    return start_lab(request, "lab-drag")
-
-
-@contextmanager
-def chapter_figure(lab: Lab, path: str, factory: str):
-    """The chapter opened and run in JupyterLab, and the figure its ``factory()`` cell shows."""
-    with opened(lab, ROOT / path) as nb:
-        t0 = time.monotonic()
-        nb.open()
-        t1 = time.monotonic()
-        assert nb.run_all(), f"{path}: Run All did not finish"
-        fig = Figure(nb, factory)
-        assert fig.probe()["canvas"] == "Canvas", "the figure does not draw on ipympl's canvas"
-        t2 = time.monotonic()
-        yield fig
-        lab.summary.append(
-            f"{path}: open to idle kernel {t1 - t0:.1f} s, run all and figure shown "
-            f"{t2 - t1:.1f} s, worked {time.monotonic() - t2:.1f} s, "
-            f"{nb.unsettled} waits for the figure to rest ran out"
-        )
 
 
 class Axes:
@@ -283,79 +256,88 @@ def check_press_away_changes_nothing(fig: Figure, axes_index: int) -> list[str]:
     return problems
 
 
-@pytest.mark.parametrize("path", sorted(FIGURES), ids=lambda p: p.split("/")[1][:2])
-def test_every_handle_drags_its_values_and_the_sliders_follow(lab, path):
-    factory, setup = FIGURES[path]
-    with chapter_figure(lab, path, factory) as fig:
-        if setup:  # e.g. the via point exists only when it is on: click its checkbox
-            for name, value in setup.items():
-                fig.el.locator(".widget-checkbox input").first.click()
-                fig.settled()
-                assert fig.probe()["params"][name] == value
-        shown = sorted(fig.probe()["handles"])
-        assert shown == sorted(HANDLES[factory]), f"handles drawn: {shown}"
-        problems = []
-        for name in HANDLES[factory]:
-            problems += check_handle_drag(fig, name)
-        axes_of_handles = {h["axes"] for h in fig.probe()["handles"].values()}
-        for index in sorted(axes_of_handles):
-            problems += check_press_away_changes_nothing(fig, index)
-        lab.summary.append(f"{path}: dragged {HANDLES[factory]}; problems: {problems or 'none'}")
-        assert not problems, "\n".join(problems)
+def shown_figure(nb: NotebookPage, factory: str) -> tuple[Figure | None, list[str]]:
+    """The figure the chapter's ``factory()`` cell shows, once it draws on ipympl's canvas."""
+    fig = Figure(nb, factory)
+    canvas = fig.probe()["canvas"]
+    if canvas != "Canvas":
+        return None, [f"{factory}: the figure draws on {canvas}, not on ipympl's canvas"]
+    return fig, []
 
 
-def test_flatness_explorer_draws_a_stroke_and_reads_out_under_the_pointer(lab):
-    path = "chapters/04_flatness.ipynb"
-    with chapter_figure(lab, path, "flatness_explorer") as fig:
-        nb = fig.nb
-        before_view = fig.settled()
-        s = fig.probe()
-        floor = Axes(*s["axes"][0])
-        canvas = fig.canvas(s)
+def check_every_handle(nb: NotebookPage, factory: str, setup: dict) -> list[str]:
+    """Each handle of the ``factory()`` figure dragged in turn, and a drag away from them all
+    in each axes that has one. ``setup``: control values to set first (by clicking their
+    checkbox), e.g. the via point, which is drawn only when it is on."""
+    fig, problems = shown_figure(nb, factory)
+    if fig is None:
+        return problems
+    for name, value in setup.items():
+        if fig.probe()["params"][name] != value:
+            fig.el.locator(".widget-checkbox input").first.click()
+            fig.settled()
+        if fig.probe()["params"][name] != value:
+            return [f"{factory}: clicking its checkbox did not set {name} = {value}"]
+    shown = sorted(fig.probe()["handles"])
+    if shown != sorted(HANDLES[factory]):
+        return [f"{factory}: handles drawn {shown}, expected {sorted(HANDLES[factory])}"]
+    for name in HANDLES[factory]:
+        problems += check_handle_drag(fig, name)
+    axes_of_handles = {h["axes"] for h in fig.probe()["handles"].values()}
+    for index in sorted(axes_of_handles):
+        problems += check_press_away_changes_nothing(fig, index)
+    return problems
 
-        # A stroke: half a circle across the floor, down, a dozen moves, up.
-        cx, cy, r = floor.x0 + floor.w / 2, floor.y0 + floor.h / 2, 0.3 * min(floor.w, floor.h)
-        stroke = [
-            (cx - r * math.cos(math.pi * i / STEPS), cy + r * math.sin(math.pi * i / STEPS))
-            for i in range(STEPS + 1)
-        ]
-        nb.mouse_path([canvas.page(*p) for p in stroke])
-        drawn_view = fig.settled()
-        d = fig.probe()
-        assert d["params"]["curve"] == "your drawing", d["params"]
-        assert drawn_view["pictures"] != before_view["pictures"], "the canvas did not change"
-        curve = [floor.to_px(*xy) for xy in d["curve"]]
-        misses = [min(math.dist(p, q) for q in curve) for p in stroke]
-        assert max(misses) <= 4 * TOLERANCE_PX, f"the curve misses the stroke by {misses} px"
-        assert math.dist(curve[0], stroke[0]) <= 4 * TOLERANCE_PX  # drawn from its start...
-        assert math.dist(curve[-1], stroke[-1]) <= 4 * TOLERANCE_PX  # ...to its end, in time
 
-        # Hover near the curve, away from the current time: the read-out point follows.
-        i = min(range(len(d["times"])), key=lambda k: abs(d["times"][k] - 14.0))
-        target = (curve[i][0], curve[i][1] + 2)
-        nb.mouse_path(
-            [canvas.page(target[0] - 20, target[1] - 20), canvas.page(*target)], press=False
+def check_stroke_and_hover(nb: NotebookPage, factory: str) -> list[str]:
+    """A stroke drawn on the floor becomes the curve; a hover near the curve moves the read-out
+    point and the time slider; a press on the time panels changes nothing."""
+    fig, problems = shown_figure(nb, factory)
+    if fig is None:
+        return problems
+    before_view = fig.settled()
+    s = fig.probe()
+    floor = Axes(*s["axes"][0])
+    canvas = fig.canvas(s)
+
+    # A stroke: half a circle across the floor, down, a dozen moves, up.
+    cx, cy, r = floor.x0 + floor.w / 2, floor.y0 + floor.h / 2, 0.3 * min(floor.w, floor.h)
+    stroke = [
+        (cx - r * math.cos(math.pi * i / STEPS), cy + r * math.sin(math.pi * i / STEPS))
+        for i in range(STEPS + 1)
+    ]
+    nb.mouse_path([canvas.page(*p) for p in stroke])
+    drawn_view = fig.settled()
+    d = fig.probe()
+    if d["params"]["curve"] != "your drawing":
+        return [f"after a stroke the curve is {d['params']['curve']!r}, not 'your drawing'"]
+    if drawn_view["pictures"] == before_view["pictures"]:
+        problems.append("the canvas did not change after a stroke")
+    curve = [floor.to_px(*xy) for xy in d["curve"]]
+    misses = [min(math.dist(p, q) for q in curve) for p in stroke]
+    if max(misses) > 4 * TOLERANCE_PX:
+        problems.append(f"the curve misses the stroke by up to {max(misses):.1f} px")
+    for end, i in (("start", 0), ("end", -1)):  # drawn from its start to its end, in time
+        if math.dist(curve[i], stroke[i]) > 4 * TOLERANCE_PX:
+            problems.append(f"the curve's {end} is {math.dist(curve[i], stroke[i]):.1f} px off")
+
+    # Hover near the curve, away from the current time: the read-out point follows.
+    i = min(range(len(d["times"])), key=lambda k: abs(d["times"][k] - 14.0))
+    target = (curve[i][0], curve[i][1] + 2)
+    nb.mouse_path([canvas.page(target[0] - 20, target[1] - 20), canvas.page(*target)], press=False)
+    hovered_view = fig.settled()
+    h = fig.probe()
+    nearest = min(range(len(curve)), key=lambda k: math.dist(curve[k], target))
+    if abs(h["params"]["t"] - d["times"][nearest]) > 0.15:
+        problems.append(
+            f"hovered at t = {d['times'][nearest]:.2f} s, the read-out is at t = "
+            f"{h['params']['t']:.2f} s"
         )
-        hovered_view = fig.settled()
-        h = fig.probe()
-        nearest = min(range(len(curve)), key=lambda k: math.dist(curve[k], target))
-        assert abs(h["params"]["t"] - d["times"][nearest]) <= 0.15, (h["params"], nearest)
-        assert hovered_view["readout"] != drawn_view["readout"], "the readout did not change"
-        reading = nb.slider_reading(fig.el, "t [s]")
-        assert abs(_number(reading["readout"]) - h["params"]["t"]) <= 0.05 + 1e-9, reading
+    if hovered_view["readout"] == drawn_view["readout"]:
+        problems.append("the readout did not change on a hover")
+    reading = fig.nb.slider_reading(fig.el, "t [s]")
+    if reading is None or abs(_number(reading["readout"]) - h["params"]["t"]) > 0.05 + 1e-9:
+        problems.append(f"the t slider shows {reading}, the model has t = {h['params']['t']}")
 
-        # A press on the time panels is away from the floor: it draws nothing, changes nothing.
-        problems = check_press_away_changes_nothing(fig, 1)
-        lab.summary.append(f"{path}: stroke, hover, press away; problems: {problems or 'none'}")
-        assert not problems, "\n".join(problems)
-
-
-def test_a_broken_drag_handler_fails_the_check(lab):
-    """The checks are not blind: a handler that drops the vertical part of a drag is caught."""
-    with chapter_figure(lab, "chapters/03_nonholonomic.ipynb", "nonholonomic") as fig:
-        fig.run(
-            "_h = next(h for h in _f.drag.handles if h.name == 'P1')\n"
-            "_h.drag = lambda x, y, p: {'p1x': x, 'p1y': p['p1y']}  # forgets y\n"
-        )
-        problems = check_handle_drag(fig, "P1")
-        assert any("p1y" in p and "the drag implies" in p for p in problems), problems
+    # A press on the time panels is away from the floor: it draws nothing, changes nothing.
+    return problems + check_press_away_changes_nothing(fig, 1)
