@@ -224,12 +224,13 @@ def check_links(root: Path, base: str, page_url: str, hrefs, page_ids) -> list[P
 
 
 #: The page's serious and critical violations, as axe-core (injected by the test) sees them:
-#: of every rule, or of the rules named.
-_AXE_RUN = """async (rules) => {
+#: of every rule, or of the rules named; in the whole document, or in the elements a selector
+#: names.
+_AXE_RUN = """async ([rules, include]) => {
   // No preload: axe would fetch the theme's @import-ed styles from a wrong URL (a 404).
   const options = {resultTypes: ['violations'], preload: false};
   if (rules) options.runOnly = {type: 'rule', values: rules};
-  const result = await axe.run(document, options);
+  const result = await axe.run(include || document, options);
   return result.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => ({id: v.id, impact: v.impact, help: v.help,
                 nodes: v.nodes.map(n => n.target.join(' '))}));
@@ -237,8 +238,8 @@ _AXE_RUN = """async (rules) => {
 
 #: The axe rules whose verdict a narrower window can change: what scrolls, how large a target
 #: is, whether zoom is allowed. The rest read the document, which a resize leaves as it was.
-#: Colour contrast changes only where the width changes a colour (the theme's do not, on the
-#: book's pages): :data:`WIDTH_COLOUR_RULES` are run again only where the resize did.
+#: Colour contrast changes only where the width changes what is shown: :data:`WIDTH_COLOUR_RULES`
+#: are run again on the elements that :data:`MARK_RECOLOURED` finds.
 LAYOUT_RULES = (
     "scrollable-region-focusable",
     "target-size",
@@ -247,19 +248,49 @@ LAYOUT_RULES = (
 )
 WIDTH_COLOUR_RULES = ("color-contrast",)
 
-#: Every element's colours as the page now shows them, for telling whether a resize changed one.
-COLOURS = """() => [...document.querySelectorAll('body *')].map((e) => {
-  const s = getComputedStyle(e);
-  return [s.color, s.backgroundColor, s.backgroundImage, s.opacity].join(' ');
-})"""
+# How an element looks at rest: hidden, or its colours. Running transitions end first (a copy
+# button still fading out after the pointer left it is not what the width set).
+_LOOKS = """async () => {
+  await Promise.all(document.getAnimations().filter((a) => a instanceof CSSTransition)
+    .map((a) => a.finished.catch(() => null)));
+  return (e) => {
+    const s = getComputedStyle(e);
+    if (!e.getClientRects().length || s.visibility === 'hidden') return null;
+    return [s.color, s.backgroundColor, s.backgroundImage, s.opacity].join(' ');
+  };
+}"""
+#: Before a resize: how every element looks, kept in the page for :data:`MARK_RECOLOURED`.
+REMEMBER_COLOURS = f"""async () => {{
+  const look = await ({_LOOKS})();
+  window.__tgLooks = new Map([...document.querySelectorAll('body *')].map((e) => [e, look(e)]));
+}}"""
+#: After it: each element shown now in colours it did not show before (recoloured, or hidden
+#: until now, as a phone's menu button) gets ``RECOLOURED``; returns how many did.
+RECOLOURED = "[data-tg-recoloured]"
+MARK_RECOLOURED = f"""async () => {{
+  const look = await ({_LOOKS})();
+  document.querySelectorAll('{RECOLOURED}').forEach((e) => e.removeAttribute('data-tg-recoloured'));
+  let n = 0;
+  for (const e of document.querySelectorAll('body *')) {{
+    const now = look(e);
+    if (now !== null && now !== window.__tgLooks.get(e)) {{
+      e.setAttribute('data-tg-recoloured', '');
+      n += 1;
+    }}
+  }}
+  return n;
+}}"""
 
 
-def check_accessibility(page, axe_source: str, rules=None) -> list[Problem]:
+def check_accessibility(
+    page, axe_source: str, rules=None, include: str | None = None
+) -> list[Problem]:
     """axe-core's serious and critical violations on ``page`` (axe is added to it, not the site,
-    once), of every rule or of ``rules``."""
+    once), of every rule or of ``rules``, in the whole page or in the elements ``include``
+    selects."""
     if not page.evaluate("typeof axe !== 'undefined'"):
         page.add_script_tag(content=axe_source)
-    found = page.evaluate(_AXE_RUN, list(rules) if rules else None)
+    found = page.evaluate(_AXE_RUN, [list(rules) if rules else None, include])
     return [
         Problem(
             f"axe-{v['impact']}",

@@ -30,8 +30,10 @@ import pytest
 import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
-    COLOURS,
     LAYOUT_RULES,
+    MARK_RECOLOURED,
+    RECOLOURED,
+    REMEMBER_COLOURS,
     WIDTH_COLOUR_RULES,
     Problem,
     check_accessibility,
@@ -355,8 +357,11 @@ _NARROW = """() => ({
 
 def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
     """The page at 400 px wide (a phone): its figures checked, and axe's rules that depend on
-    the layout run again there (colour contrast too if the width changed a colour)."""
-    colours = page.evaluate(COLOURS)
+    the layout run again there, colour contrast on what the width recoloured or showed."""
+    # The pointer leaves the page first: what it hovers moves with the layout, and a hovered code
+    # cell shows its copy button, which is no colour the width set.
+    page.mouse.move(-1, -1)
+    page.evaluate(REMEMBER_COLOURS)
     page.set_viewport_size({"width": 400, "height": 900})
     page.wait_for_timeout(200)  # the figures refit on the resize event
     try:
@@ -374,9 +379,9 @@ def _narrow(page, axe: str) -> tuple[int, list[Problem]]:
         if fig["scrolls"] and fig["tabindex"] != "0":
             detail = f"{fig['id']}: scrolls sideways but Tab cannot reach it"
             problems.append(Problem("narrow-figure", detail))
-    recoloured = page.evaluate(COLOURS) != colours
-    rules = LAYOUT_RULES + (WIDTH_COLOUR_RULES if recoloured else ())
-    problems.extend(check_accessibility(page, axe, rules))
+    problems.extend(check_accessibility(page, axe, LAYOUT_RULES))
+    if page.evaluate(MARK_RECOLOURED):
+        problems.extend(check_accessibility(page, axe, WIDTH_COLOUR_RULES, include=RECOLOURED))
     return len(seen["figures"]), problems
 
 
@@ -391,18 +396,30 @@ def test_figures_stay_legible_on_a_narrow_screen(visits):
     assert not failures, "\n".join(failures)
 
 
-def test_a_colour_that_the_width_changes_is_checked_on_the_narrow_screen(
-    site, browser, axe, tmp_path
+#: Pale text that only a phone's width shows: recoloured by the width, or shown only there.
+NARROW_ONLY_PALE = {
+    "recoloured": "<style>@media (max-width: 500px) { main p { color: #d0d0d0; } }</style>",
+    "shown": (
+        "<style>.tg-phone-note { display: none; color: #d0d0d0; } "
+        "@media (max-width: 500px) { .tg-phone-note { display: block; } }</style>"
+    ),
+}
+
+
+@pytest.mark.parametrize("how", sorted(NARROW_ONLY_PALE))
+def test_pale_text_that_only_the_narrow_screen_shows_is_caught_there(
+    site, browser, axe, tmp_path, how
 ):
-    """Contrast is checked again at 400 px only where the resize changed a colour: text that
-    turns pale on a phone passes at full width and must fail there."""
+    """Contrast is checked again at 400 px on what the resize recoloured or showed: text that
+    turns pale on a phone, or a pale note shown only there, passes at full width and must fail
+    on the narrow screen."""
     context, blocker = browser
     copy = tmp_path / "site"
     shutil.copytree(site, copy)
     page = _figure_page(copy)
-    pale = "<style>@media (max-width: 500px) { main p { color: #d0d0d0; } }</style>"
-    html = page.read_text(encoding="utf8").replace("</head>", pale + "</head>", 1)
-    page.write_text(html, encoding="utf8")
+    html = page.read_text(encoding="utf8").replace("</head>", NARROW_ONLY_PALE[how] + "</head>", 1)
+    note = '<p class="tg-phone-note">Turn the phone sideways to see the whole figure.</p>'
+    page.write_text(html.replace("</main>", note + "</main>", 1), encoding="utf8")
     with serve(copy) as base:
         report = check_page(context, blocker, copy, base, _url(base, copy, page))
         wide = check_accessibility(report.page, axe, WIDTH_COLOUR_RULES)
