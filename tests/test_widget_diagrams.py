@@ -45,10 +45,13 @@ def test_min_snap_plot_passes_through_the_waypoints():
     w = np.array([(0, 0), (3, 0), (4, 2.8), (7, 3.2)], float)
     pp = min_derivative_trajectory(w, [3, 3, 3], order=4)
     p = plot_min_snap(pp, w, n=601)
+    # The solve's rounding, which its conditioning amplifies and which differs from one run or
+    # machine to the next: tolerances scaled to the problem, as in test_optimization.py.
+    scale = 1 + np.abs(w).max()
     xy = p.lines["path"].get_xydata()
-    np.testing.assert_allclose(xy[[0, 200, 400, 600]], w, atol=1e-12)  # t = 0, 3, 6, 9
+    np.testing.assert_allclose(xy[[0, 200, 400, 600]], w, atol=1e-9 * scale)  # t = 0, 3, 6, 9
     speed = p.lines["speed"].get_ydata()
-    assert speed[0] == pytest.approx(0, abs=1e-12) and speed[-1] == pytest.approx(0, abs=1e-12)
+    np.testing.assert_allclose(speed[[0, -1]], 0, atol=1e-9 * scale / 3)  # at rest at both ends
     t = np.linspace(0, 9, 601)
     np.testing.assert_allclose(p.lines["accel"].get_ydata(), np.hypot(*pp(t, 2).T), atol=1e-12)
 
