@@ -42,6 +42,7 @@ HANDLE_FIGURES = {
 }
 #: The chapter whose figure is drawn on with the pointer.
 STROKE_FIGURE = ("chapters/04_flatness.ipynb", "flatness_explorer")
+
 # Printed by the kernel: the figure's controls and, per handle shown, where its dot is drawn
 # and its axes' box [px from the bottom left] and limits.
 PROBE = """

@@ -226,6 +226,13 @@ def test_a_broken_drag_handler_fails_the_check(lab):
         assert any("p1y" in p and "the drag implies" in p for p in problems), problems
 
 
+def test_the_chapters_worked_with_the_mouse_are_chapters_of_the_course():
+    """A renamed chapter would otherwise lose its drags without a word."""
+    names = {rel(p) for p in CHAPTERS}
+    missing = sorted((set(HANDLE_FIGURES) | {STROKE_FIGURE[0]}) - names)
+    assert not missing, f"lab_pointer names chapters that do not exist: {missing}"
+
+
 def test_every_interactive_figure_is_shown_by_a_chapter():
     """So that working the chapters' figures in the browser covers every figure there is."""
     assert interactive_figures(), "no interactive figure found in trajgen.widgets"
