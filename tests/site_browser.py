@@ -25,7 +25,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-from chromium_launch import CHROMIUM, CHROMIUM_ARGS, require_chromium  # noqa: E402,F401
+from chromium_launch import CHROMIUM, CHROMIUM_ARGS, require_chromium
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book"))
 from offline_site import is_placeholder  # noqa: E402  (the build's own notion of a placeholder)
@@ -266,15 +266,16 @@ REMEMBER_COLOURS = f"""async () => {{
 }}"""
 #: After it: each element shown now in colours it did not show before (recoloured, or hidden
 #: until now, as a phone's menu button) gets ``RECOLOURED``; returns how many did.
-RECOLOURED = "[data-tg-recoloured]"
+_MARK = "data-tg-recoloured"
+RECOLOURED = f"[{_MARK}]"
 MARK_RECOLOURED = f"""async () => {{
   const look = await ({_LOOKS})();
-  document.querySelectorAll('{RECOLOURED}').forEach((e) => e.removeAttribute('data-tg-recoloured'));
+  document.querySelectorAll('{RECOLOURED}').forEach((e) => e.removeAttribute('{_MARK}'));
   let n = 0;
   for (const e of document.querySelectorAll('body *')) {{
     const now = look(e);
     if (now !== null && now !== window.__tgLooks.get(e)) {{
-      e.setAttribute('data-tg-recoloured', '');
+      e.setAttribute('{_MARK}', '');
       n += 1;
     }}
   }}
