@@ -3,12 +3,13 @@
 :func:`serve` publishes a folder on 127.0.0.1; :func:`chromium` starts Chromium (Playwright,
 fresh profile) with every request that is not for 127.0.0.1 aborted; :func:`check_page` loads
 one page and returns the :class:`Problem` list a reader would meet there: console errors,
-uncaught exceptions, failed, erroring or external requests, broken images, images without alt
-text, unrendered or erroneous math, broken local links, anchors and cross-references, links to
-placeholder addresses, more or fewer than one search box, and (given axe-core's source) every
-serious or critical accessibility violation axe finds. :func:`check_figures` scrubs and plays
-every static figure (``.tg-static``) and reports a displayed frame that does not change;
-:func:`check_keyboard` works each one with Tab, the arrow keys and Space only.
+uncaught exceptions, failed, erroring, external or never-ending requests, broken images, images
+without alt text, unrendered or erroneous math, broken local links, anchors and
+cross-references, links to placeholder addresses, more or fewer than one search box, and (given
+axe-core's source) every serious or critical accessibility violation axe finds.
+:func:`check_figures` scrubs and plays every static figure (``.tg-static``) and reports a
+displayed frame that does not change; :func:`check_keyboard` works each one with Tab, the arrow
+keys and Space only.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import http.server
 import re
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from html.parser import HTMLParser
@@ -59,11 +61,17 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
         pass
 
 
+class _Server(http.server.ThreadingHTTPServer):
+    # socketserver's backlog of 5 is less than Chromium's 6 connections to a host: on a busy
+    # machine a connection beyond it has its SYN dropped and waits out TCP's retry backoff.
+    request_queue_size = 64
+
+
 @contextlib.contextmanager
 def serve(root: Path) -> Iterator[str]:
     """Serve ``root`` on a free loopback port; yields the base URL (ending in ``/``)."""
     handler = functools.partial(_QuietHandler, directory=str(root))
-    server = http.server.ThreadingHTTPServer((LOOPBACK, 0), handler)
+    server = _Server((LOOPBACK, 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     try:
@@ -130,6 +138,33 @@ _WAIT_FOR_MATH = """async () => {
   imgs.forEach(img => { img.loading = 'eager'; });
   await Promise.all(imgs.map(img => img.decode().catch(() => null)));
 }"""
+
+#: How long a page may take to load and fall quiet: long enough for a busy two-core machine,
+#: short enough that a request that never ends fails the page rather than the run [s].
+PATIENCE = 90.0
+#: How long no request may be open before a page counts as loaded [s].
+QUIET = 0.5
+
+
+def _settle(page, open_requests: set, patience: float) -> None:
+    """Wait until ``page`` has had no request open (``open_requests``, kept by the page's
+    request events) for :data:`QUIET`. Raises TimeoutError naming the requests still open after
+    ``patience``. Playwright's own "networkidle" can miss the end of a request and then waits
+    out its timeout without saying what it waited for.
+    """
+    deadline = time.monotonic() + patience
+    quiet_since = time.monotonic()
+    while True:
+        now = time.monotonic()
+        if open_requests:
+            quiet_since = now
+        elif now - quiet_since >= QUIET:
+            return
+        if now > deadline:
+            still = ", ".join(sorted(_short(r.url) for r in open_requests))
+            raise TimeoutError(f"requests still open after {patience:.0f} s: {still}")
+        page.wait_for_timeout(50)  # lets Playwright deliver the page's events meanwhile
+
 
 _INSPECT = """() => {
   const skip = 'pre, code, script, style, textarea, mjx-container, .highlight';
@@ -312,14 +347,15 @@ def check_page(
     url: str,
     axe: str | None = None,
     searches: int | None = 1,
+    patience: float = PATIENCE,
 ) -> PageReport:
     """Load ``url`` (a page of the site ``root`` served at ``base``) and report what is wrong.
 
     ``axe``, axe-core's source, adds its serious and critical violations to the report.
     ``searches``: how many visible search boxes the page has (a book page: one; None for a
-    page that is not the book's). A
-    redirect page (``<meta http-equiv="refresh">``, the site's index.html) is checked for its
-    target only; the target is a page of its own.
+    page that is not the book's). ``patience``: seconds the page may take to load and fall
+    quiet (:func:`_settle`). A redirect page (``<meta http-equiv="refresh">``, the site's
+    index.html) is checked for its target only; the target is a page of its own.
     """
     report = PageReport(url)
     source = _local_file(root, base, url)
@@ -346,14 +382,18 @@ def check_page(
         if response.status >= 400:
             problems.append(Problem("http-status", f"{response.status} {response.url}"))
 
+    open_requests = set()  # from a request's start to its end or failure
     page.on("console", on_console)
     page.on("pageerror", lambda exc: problems.append(Problem("exception", str(exc))))
+    page.on("request", open_requests.add)
+    page.on("requestfinished", open_requests.discard)
     page.on("requestfailed", on_failed)
+    page.on("requestfailed", open_requests.discard)
     page.on("response", on_response)
     try:
-        page.goto(url, wait_until="load")
+        page.goto(url, wait_until="load", timeout=patience * 1000)
         page.evaluate(_WAIT_FOR_MATH)
-        page.wait_for_load_state("networkidle")
+        _settle(page, open_requests, patience)
         seen = page.evaluate(_INSPECT)
     except Exception as exc:  # a page that cannot even be inspected is one problem, not a crash
         problems.append(Problem("load", repr(exc)))

@@ -20,10 +20,12 @@ Failures leave a full-page screenshot and the console log of each failing page u
 from __future__ import annotations
 
 import fcntl
+import http.server
 import json
 import re
 import shutil
 import subprocess
+import threading
 from pathlib import Path
 
 import pytest
@@ -31,6 +33,7 @@ import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
     LAYOUT_RULES,
+    LOOPBACK,
     MARK_RECOLOURED,
     RECOLOURED,
     REMEMBER_COLOURS,
@@ -497,6 +500,42 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_
     assert any("no-such-page.html" in p.detail for p in new)
     assert any("cdn.example.org" in p.detail for p in new)
     assert any("deliberately broken page" in p.detail for p in new)
+
+
+class _HoldingHandler(http.server.BaseHTTPRequestHandler):
+    """Serves a page that fetches ``held.txt``, and answers that fetch only when released."""
+
+    released = threading.Event()
+
+    def do_GET(self):
+        if self.path.endswith("held.txt"):
+            self.released.wait()
+        body = b"<!doctype html><title>held</title><main><script>fetch('held.txt')</script></main>"
+        self.send_response(200)
+        self.send_header("Content-Type", "text/html")
+        self.end_headers()
+        self.wfile.write(body)
+
+    def log_message(self, *args):
+        pass
+
+
+def test_a_request_that_never_ends_fails_the_page_and_is_named(browser, tmp_path):
+    context, blocker = browser
+    (tmp_path / "held.html").write_text("<!doctype html>", encoding="utf8")  # no redirect
+    server = http.server.ThreadingHTTPServer((LOOPBACK, 0), _HoldingHandler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    base = f"http://{LOOPBACK}:{server.server_address[1]}/"
+    try:
+        report = check_page(context, blocker, tmp_path, base, base + "held.html", patience=3)
+    finally:
+        _HoldingHandler.released.set()
+        server.shutdown()
+        server.server_close()
+    if report.page is not None:
+        report.page.close()
+    loads = [p for p in report.problems if p.kind == "load"]
+    assert loads and "held.txt" in loads[0].detail, report.problems
 
 
 # -- the instructor edition
