@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+from submissions.mutants import MISTAKES_DIVIDE_BY_ZERO
 
 import trajgen as tg
 from autograder.check import check, evaluate
@@ -50,6 +51,7 @@ def test_a_wrong_function_shows_case_got_expected_and_tolerance(capsys):
     assert lines[8].strip() == "looks like decreasing powers"
 
 
+@MISTAKES_DIVIDE_BY_ZERO
 def test_an_exception_is_reported_after_the_case_with_its_traceback(capsys):
     def flat_to_state_input(xd, yd, xdd, ydd):
         return np.arctan(yd / xd), np.hypot(xd, yd), 0.0
@@ -87,6 +89,7 @@ def test_misuse_gets_a_message_not_an_exception(capsys):
     )
 
 
+@MISTAKES_DIVIDE_BY_ZERO
 def test_the_pipeline_is_checked_with_correct_earlier_answers_and_the_students_are_put_back():
     ns = {"np": np}
     exec(ex2.REF_CUBIC_SRC, ns)

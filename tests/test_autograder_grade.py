@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from submissions import cache
 from submissions.inprocess import exec_notebook
-from submissions.mutants import FILES, WRONG
+from submissions.mutants import FILES, MISTAKES_DIVIDE_BY_ZERO, WRONG
 from submissions.sections import detail_sections
 
 from autograder.check import evaluate
@@ -174,7 +174,7 @@ def test_endless_loops_are_cut_off_and_the_rest_is_graded(graded):
 AGREEMENT = (
     [f"solution:{k}" for k in sorted(FILES)]
     + [f"exercise:{k}" for k in sorted(FILES)]
-    + [f"mutant:{m.name}" for m in WRONG]
+    + [pytest.param(f"mutant:{m.name}", marks=MISTAKES_DIVIDE_BY_ZERO) for m in WRONG]
 )
 
 

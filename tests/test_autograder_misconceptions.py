@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from submissions import cache
 from submissions.inprocess import exec_notebook
-from submissions.mutants import WRONG, write
+from submissions.mutants import MISTAKES_DIVIDE_BY_ZERO, WRONG, write
 
 import trajgen as tg
 from autograder.check import evaluate
@@ -60,6 +60,7 @@ def test_a_submission_with_one_mistake_gets_exactly_its_message(mutant):
 GRADER_ONLY = {"quintic-velocity-row-without-factors"}
 
 
+@MISTAKES_DIVIDE_BY_ZERO
 @pytest.mark.parametrize("mutant", NAMED, ids=lambda m: m.name)
 def test_the_self_check_names_the_same_mistake(mutant, tmp_path):
     ns = exec_notebook(write(mutant, tmp_path))

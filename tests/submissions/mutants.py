@@ -12,12 +12,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
+import pytest
 
 from autograder.check import variants
 from autograder.exercises import EXERCISES, ex3
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = {key: ex.filename for key, ex in EXERCISES.items()}
+#: For tests that run a mistake here: numpy warns where it divides by zero (atan(y/x) at x = 0,
+#: 0/0 in a rescale), which is the mistake the test is about, not news for the summary.
+MISTAKES_DIVIDE_BY_ZERO = pytest.mark.filterwarnings("ignore:.*encountered in:RuntimeWarning")
 
 
 @dataclass(frozen=True)
