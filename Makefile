@@ -112,9 +112,15 @@ $(LOWEST)/.installed-stamp: pyproject.toml | $(UV_DEP)
 		--resolution lowest-direct -e ".[test]"
 	@touch $@
 
+# Quiet about what the oldest releases say of their own dependencies: ipykernel 6.29's debugpy
+# warns of frozen modules when nbval imports it, matplotlib 3.8 calls pyparsing's old names.
+LOWEST_QUIET := PYDEVD_DISABLE_FILE_VALIDATION=1
+LOWEST_FILTERS := -W "ignore:'parseString' deprecated:DeprecationWarning" \
+	-W "ignore:'resetCache' deprecated:DeprecationWarning"
 test-lowest: $(LOWEST)/.installed-stamp
 	$(TEST_ENV) $(LOWEST)/bin/python -m autograder generate --check
-	$(TEST_ENV) $(LOWEST)/bin/pytest $(LOWEST_TESTS) $(PYTEST_PARALLEL)
+	$(TEST_ENV) $(LOWEST_QUIET) $(LOWEST)/bin/pytest $(LOWEST_TESTS) $(PYTEST_PARALLEL) \
+		$(LOWEST_FILTERS)
 
 # Measurements against baselines run side by side; writes benchmarks/results.md.
 bench: $(STAMP) $(VENDOR)
