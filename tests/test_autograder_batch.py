@@ -184,7 +184,14 @@ def test_an_interrupted_batch_resumes_where_it_stopped(tmp_path):
     csv_path = tmp_path / "grades.csv"
     cmd = [sys.executable, "-m", "autograder", "grade-all", str(folder), "--csv", str(csv_path)]
     proc = subprocess.Popen(
-        [*cmd, *ARGS], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path
+        [*cmd, *ARGS],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+        # Ctrl-C as in a terminal: a suite started in the background (`make test &`) passes
+        # SIGINT on ignored, and Python then ignores it too.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     first = folder / "a" / "results.json"
     for _ in range(600):
