@@ -62,8 +62,9 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
 
 
 class _Server(http.server.ThreadingHTTPServer):
-    # socketserver's backlog of 5 is less than Chromium's 6 connections to a host: on a busy
-    # machine a connection beyond it has its SYN dropped and waits out TCP's retry backoff.
+    # socketserver's backlog of 5 is less than Chromium's 6 connections to a host: when a busy
+    # machine accepts late, a connection beyond it can have its SYN dropped and wait out TCP's
+    # retry backoff (seconds, doubling).
     request_queue_size = 64
 
 
@@ -149,8 +150,8 @@ QUIET = 0.5
 def _settle(page, open_requests: set, patience: float) -> None:
     """Wait until ``page`` has had no request open (``open_requests``, kept by the page's
     request events) for :data:`QUIET`. Raises TimeoutError naming the requests still open after
-    ``patience``. Playwright's own "networkidle" can miss the end of a request and then waits
-    out its timeout without saying what it waited for.
+    ``patience``. Playwright's own "networkidle" once waited out its 30 s on a busy machine
+    without saying what it waited for.
     """
     deadline = time.monotonic() + patience
     quiet_since = time.monotonic()
