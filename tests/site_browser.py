@@ -140,8 +140,8 @@ _WAIT_FOR_MATH = """async () => {
   await Promise.all(imgs.map(img => img.decode().catch(() => null)));
 }"""
 
-#: How long a page may take to load and fall quiet: long enough for a busy two-core machine,
-#: short enough that a request that never ends fails the page rather than the run [s].
+#: How long a page may take to load, and then to fall quiet: long enough for a busy two-core
+#: machine, short enough that a request that never ends fails the page rather than the run [s].
 PATIENCE = 90.0
 #: How long no request may be open before a page counts as loaded [s].
 QUIET = 0.5
@@ -354,8 +354,8 @@ def check_page(
 
     ``axe``, axe-core's source, adds its serious and critical violations to the report.
     ``searches``: how many visible search boxes the page has (a book page: one; None for a
-    page that is not the book's). ``patience``: seconds the page may take to load and fall
-    quiet (:func:`_settle`). A redirect page (``<meta http-equiv="refresh">``, the site's
+    page that is not the book's). ``patience``: seconds the loaded page may take to fall quiet
+    (:func:`_settle`). A redirect page (``<meta http-equiv="refresh">``, the site's
     index.html) is checked for its target only; the target is a page of its own.
     """
     report = PageReport(url)
@@ -392,7 +392,7 @@ def check_page(
     page.on("requestfailed", open_requests.discard)
     page.on("response", on_response)
     try:
-        page.goto(url, wait_until="load", timeout=patience * 1000)
+        page.goto(url, wait_until="load", timeout=PATIENCE * 1000)
         page.evaluate(_WAIT_FOR_MATH)
         _settle(page, open_requests, patience)
         seen = page.evaluate(_INSPECT)
