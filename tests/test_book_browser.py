@@ -503,13 +503,12 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_
 
 
 class _HoldingHandler(http.server.BaseHTTPRequestHandler):
-    """Serves a page that fetches ``held.txt``, and answers that fetch only when released."""
-
-    released = threading.Event()
+    """Serves a page that fetches ``held.txt``, and answers that fetch only once the server's
+    ``released`` event is set."""
 
     def do_GET(self):
         if self.path.endswith("held.txt"):
-            self.released.wait()
+            self.server.released.wait()
         body = b"<!doctype html><title>held</title><main><script>fetch('held.txt')</script></main>"
         self.send_response(200)
         self.send_header("Content-Type", "text/html")
@@ -524,12 +523,13 @@ def test_a_request_that_never_ends_fails_the_page_and_is_named(browser, tmp_path
     context, blocker = browser
     (tmp_path / "held.html").write_text("<!doctype html>", encoding="utf8")  # no redirect
     server = http.server.ThreadingHTTPServer((LOOPBACK, 0), _HoldingHandler)
+    server.released = threading.Event()
     threading.Thread(target=server.serve_forever, daemon=True).start()
     base = f"http://{LOOPBACK}:{server.server_address[1]}/"
     try:
         report = check_page(context, blocker, tmp_path, base, base + "held.html", patience=3)
     finally:
-        _HoldingHandler.released.set()
+        server.released.set()
         server.shutdown()
         server.server_close()
     if report.page is not None:
