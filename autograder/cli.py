@@ -27,10 +27,19 @@ from .running.students import read_roster
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m autograder", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="python -m autograder",
+        description="Grade the course's exercises (one notebook, a class, its report, the "
+        "Gradescope zip) and write the exercises from the solutions.",
+        epilog=__doc__.split("\n\n")[1].replace("``", ""),  # the exit statuses
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
-    g = sub.add_parser("generate", help="write exercises/ (and the public cases) from solutions/")
+    def command(name: str, text: str) -> argparse.ArgumentParser:
+        # The one line both in the list of commands and atop the command's own --help.
+        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+
+    g = command("generate", "write exercises/ (and the public cases) from solutions/")
     g.add_argument("--solutions", type=Path, default=SOLUTIONS)
     g.add_argument("--exercises", type=Path, default=EXERCISES_DIR)
     g.add_argument("--data", type=Path, default=DATA, help="where the public cases go")
@@ -38,8 +47,8 @@ def _parser() -> argparse.ArgumentParser:
         "--check", action="store_true", help="write nothing; exit 1 if any file would change"
     )
 
-    r = sub.add_parser("grade", help="grade one notebook")
-    r.add_argument("notebook", type=Path)
+    r = command("grade", "grade one notebook; the report goes to the terminal")
+    r.add_argument("notebook", type=Path, help="the student's .ipynb")
     r.add_argument(
         "--json",
         type=Path,
@@ -65,13 +74,15 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="seed of the hidden cases (default: from the file's contents)",
     )
-    a = sub.add_parser(
+    a = command(
         "grade-all",
-        help="grade every notebook below DIR, in parallel; a CSV gradebook and a results.json "
-        "beside each notebook",
+        "grade every notebook below DIR (--jobs N at a time); a CSV gradebook and a "
+        "results.json beside each notebook",
     )
-    a.add_argument("dir", type=Path, metavar="DIR")
-    a.add_argument("--csv", type=Path, required=True, metavar="GRADES_CSV")
+    a.add_argument("dir", type=Path, metavar="DIR", help="the class's submissions")
+    a.add_argument(
+        "--csv", type=Path, required=True, metavar="GRADES_CSV", help="the gradebook to write"
+    )
     a.add_argument("--jobs", type=int, default=1, metavar="N", help="gradings at once (default 1)")
     a.add_argument(
         "--exercise", metavar="exN", help="grade all as this exercise (default: each's metadata)"
@@ -87,15 +98,15 @@ def _parser() -> argparse.ArgumentParser:
     _limit_args(a)
     _output_args(a)
 
-    c = sub.add_parser(
+    c = command(
         "report",
-        help="the class report (and CSV, gradebook) from the results.json beside each notebook",
+        "the class report (and CSV, gradebook) from the results.json beside each notebook",
     )
-    c.add_argument("dir", type=Path, metavar="DIR")
+    c.add_argument("dir", type=Path, metavar="DIR", help="a folder graded by grade-all")
     c.add_argument("--csv", type=Path, metavar="GRADES_CSV", help="also write the CSV gradebook")
     _output_args(c)
 
-    z = sub.add_parser("gradescope", help="build the Gradescope autograder zip")
+    z = command("gradescope", "build the Gradescope autograder zip")
     z.add_argument("--out", type=Path, default=Path("build/gradescope.zip"), metavar="ZIP")
     z.add_argument(
         "--exercise",

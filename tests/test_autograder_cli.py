@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import jsonschema
+import pytest
 from submissions.mutants import WRONG, write
 
 from autograder.cli import main
@@ -73,3 +74,24 @@ def test_generate_check_passes_on_the_committed_tree(capsys):
     out = capsys.readouterr().out
     # One exercise notebook per exercise, and the public cases.
     assert out.count("unchanged") == len(EXERCISES) + 1 and "differs" not in out
+
+
+def test_help_names_the_commands_and_the_exit_statuses_in_plain_text():
+    proc = subprocess.run(
+        [sys.executable, "-m", "autograder", "--help"], capture_output=True, text=True, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    text = " ".join(proc.stdout.split())  # argparse wraps to the terminal's width
+    for command in ("generate", "grade", "grade-all", "report", "gradescope"):
+        assert f" {command} " in text
+    assert "130 when interrupted" in text and "generate --check exits 1" in text
+    assert "``" not in text and "Command line:" not in text  # no docstring markup
+
+
+def test_each_command_says_what_it_does_atop_its_own_help(capsys):
+    for command, first in [("grade", "Grade one notebook"), ("grade-all", "Grade every notebook")]:
+        with pytest.raises(SystemExit) as exit_:
+            main([command, "--help"])
+        assert exit_.value.code == 0
+        out = capsys.readouterr().out
+        assert out.split("\n\n")[1].startswith(first), out
