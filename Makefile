@@ -20,8 +20,24 @@ PYTEST_PARALLEL := -n $(JOBS) --dist loadgroup --no-loadscope-reorder
 # numeric and figure tests took a fifth more CPU time with them).
 TEST_ENV := OPENBLAS_NUM_THREADS=1
 
-.PHONY: env lock lock-upgrade vendor book book-instructor test check test-lowest lint lab bench \
-	clean
+.PHONY: help env lock lock-upgrade vendor book book-instructor test check test-lowest lint lab \
+	bench clean
+
+# Plain `make` says what there is to make (and makes nothing).
+help:
+	@echo "make book             build the static site into _build/html/ (creates .venv when missing)"
+	@echo "make test             every test: library, figures, notebooks, grader, browser, JupyterLab"
+	@echo "make check            lint and the fast tests, for the edit loop (about a minute)"
+	@echo "make lab              the first chapter in JupyterLab, every figure live"
+	@echo "make book-instructor  the book with the solutions, into _build/instructor/_build/html/"
+	@echo "make test-lowest      the data and numeric tests with the lowest versions pyproject allows"
+	@echo "make lint             ruff's checks and formatting"
+	@echo "make bench            measurements against baselines, into benchmarks/results.md"
+	@echo "make env              only the environment, .venv, from requirements.lock"
+	@echo "make lock             requirements.lock again after a change to pyproject.toml"
+	@echo "make lock-upgrade     requirements.lock with every package at its newest release"
+	@echo "make vendor           MathJax, from npm, into the folder the site serves"
+	@echo "make clean            remove the builds, caches, vendored MathJax and .venv-lowest"
 
 $(BIN)/uv:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)

@@ -1,7 +1,9 @@
 """Promises the repository keeps: clean notebooks, chapter names, one-way and light imports."""
 
 import ast
+import functools
 import json
+import os
 import re
 import subprocess
 import sys
@@ -112,3 +114,16 @@ def test_importing_the_course_loads_scipy_only_when_a_function_needs_it(module):
     code = f"import sys, {module}; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", f"import {module} loads {out.stdout.strip()}"
+
+
+def test_plain_make_lists_every_target_and_makes_nothing():
+    text = (ROOT / "Makefile").read_text(encoding="utf8")
+    phony = re.search(r"^\.PHONY:(.*?)(?<!\\)\n", text, re.S | re.M).group(1).replace("\\", " ")
+    # As typed in a shell, not as a sub-make of `make check` (which would add its own lines).
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    run = functools.partial(subprocess.run, cwd=ROOT, env=env, capture_output=True, text=True)
+    proc = run(["make", "-n"])
+    assert proc.returncode == 0 and all(ln.startswith("echo ") for ln in proc.stdout.splitlines())
+    shown = run(["make", "-s"]).stdout
+    listed = {ln.split()[1] for ln in shown.splitlines() if ln.startswith("make ")}
+    assert listed == set(phony.split()) - {"help"}
