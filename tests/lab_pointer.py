@@ -336,7 +336,7 @@ def check_stroke_and_hover(nb: NotebookPage, factory: str) -> list[str]:
         )
     if hovered_view["readout"] == drawn_view["readout"]:
         problems.append("the readout did not change on a hover")
-    reading = fig.nb.slider_reading(fig.el, "t [s]")
+    reading = nb.slider_reading(fig.el, "t [s]")
     if reading is None or abs(_number(reading["readout"]) - h["params"]["t"]) > 0.05 + 1e-9:
         problems.append(f"the t slider shows {reading}, the model has t = {h['params']['t']}")
 

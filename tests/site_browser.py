@@ -69,9 +69,12 @@ class _Server(http.server.ThreadingHTTPServer):
 
 
 @contextlib.contextmanager
-def serve(root: Path) -> Iterator[str]:
-    """Serve ``root`` on a free loopback port; yields the base URL (ending in ``/``)."""
-    handler = functools.partial(_QuietHandler, directory=str(root))
+def serve(root: Path, handler=None) -> Iterator[str]:
+    """Serve ``root`` on a free loopback port; yields the base URL (ending in ``/``).
+
+    ``handler``: a request handler class of the caller's instead (a test's misbehaving server).
+    """
+    handler = handler or functools.partial(_QuietHandler, directory=str(root))
     server = _Server((LOOPBACK, 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()

@@ -33,7 +33,6 @@ import yaml
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from site_browser import (
     LAYOUT_RULES,
-    LOOPBACK,
     MARK_RECOLOURED,
     RECOLOURED,
     REMEMBER_COLOURS,
@@ -502,36 +501,30 @@ def test_the_checker_reports_a_deliberately_broken_page(site, browser, axe, tmp_
     assert any("deliberately broken page" in p.detail for p in new)
 
 
-class _HoldingHandler(http.server.BaseHTTPRequestHandler):
-    """Serves a page that fetches ``held.txt``, and answers that fetch only once the server's
-    ``released`` event is set."""
-
-    def do_GET(self):
-        if self.path.endswith("held.txt"):
-            self.server.released.wait()
-        body = b"<!doctype html><title>held</title><main><script>fetch('held.txt')</script></main>"
-        self.send_response(200)
-        self.send_header("Content-Type", "text/html")
-        self.end_headers()
-        self.wfile.write(body)
-
-    def log_message(self, *args):
-        pass
-
-
 def test_a_request_that_never_ends_fails_the_page_and_is_named(browser, tmp_path):
     context, blocker = browser
     (tmp_path / "held.html").write_text("<!doctype html>", encoding="utf8")  # no redirect
-    server = http.server.ThreadingHTTPServer((LOOPBACK, 0), _HoldingHandler)
-    server.released = threading.Event()
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    base = f"http://{LOOPBACK}:{server.server_address[1]}/"
-    try:
-        report = check_page(context, blocker, tmp_path, base, base + "held.html", patience=3)
-    finally:
-        server.released.set()
-        server.shutdown()
-        server.server_close()
+    released = threading.Event()
+
+    class Holding(http.server.BaseHTTPRequestHandler):
+        """A page that fetches ``held.txt``, which is answered only once released."""
+
+        def do_GET(self):
+            if self.path.endswith("held.txt"):
+                released.wait()
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.end_headers()
+            self.wfile.write(b"<!doctype html><script>fetch('held.txt')</script>")
+
+        def log_message(self, *args):
+            pass
+
+    with serve(tmp_path, handler=Holding) as base:
+        try:
+            report = check_page(context, blocker, tmp_path, base, base + "held.html", patience=3)
+        finally:
+            released.set()
     if report.page is not None:
         report.page.close()
     loads = [p for p in report.problems if p.kind == "load"]
