@@ -62,6 +62,8 @@ sphinx:
     offline_site: book/
     citations: book/
   config:
+    # Two of the theme's components, made accessible (book/templates/).
+    templates_path: [book/templates]
     html_context:
       default_mode: light
     # MathJax 3 from the site itself (copied from npm's mathjax by `make vendor`). Sphinx

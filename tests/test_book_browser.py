@@ -67,6 +67,7 @@ SOURCES = [
     "book/*.py",
     "book/*.json",
     "book/*.svg",
+    "book/templates/*.html",
 ]
 AXE = ROOT / "book" / "test-vendor" / "axe-core" / "axe.min.js"
 MB = 1024 * 1024
