@@ -36,7 +36,7 @@ help:
 	@echo "make env              only the environment, .venv, from requirements.lock"
 	@echo "make lock             requirements.lock again after a change to pyproject.toml"
 	@echo "make lock-upgrade     requirements.lock with every package at its newest release"
-	@echo "make vendor           MathJax, from npm, into the folder the site serves"
+	@echo "make vendor           MathJax for the site, and axe-core for the browser test, from npm"
 	@echo "make clean            remove the builds, caches, vendored MathJax and .venv-lowest"
 
 $(BIN)/uv:
