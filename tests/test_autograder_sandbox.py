@@ -616,6 +616,30 @@ def test_a_cell_stuck_at_the_process_limit_is_charged_with_it_when_the_watchdog_
     assert ex.runs[0].limit == "processes"
 
 
+@needs_root
+def test_a_cell_that_ends_with_its_processes_at_the_limit_is_charged_and_they_are_killed(
+    monkeypatch,
+):
+    # The watchdog does not look: the count taken after the cell, in the scan that kills the
+    # cell's leftovers, is what charges it.
+    monkeypatch.setattr(sandbox.Watchdog, "PERIOD", 3600)
+    cells = [
+        "import os, time\n"
+        "kids = []\n"
+        "for i in range(100):\n"
+        "    try:\n        pid = os.fork()\n    except OSError:\n        break\n"
+        "    if pid == 0:\n        time.sleep(60)\n        os._exit(0)\n"
+        "    kids.append(pid)\n"
+        "print(len(kids))",
+        "print(sum(os.waitpid(k, os.WNOHANG)[0] == k for k in kids), 'of', len(kids))",
+    ]
+    ex = run(cells, processes=24, cell=10)
+    assert ex.runs[0].status == "ok" and ex.runs[0].limit == "processes"
+    forked = int(ex.runs[0].stdout)
+    assert 0 < forked < 24
+    assert ex.runs[1].stdout.split() == [str(forked), "of", str(forked)]  # all killed
+
+
 def _cmdline(pid: int) -> str:
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode().strip()

@@ -396,10 +396,9 @@ class _Pass:
                     return runs, i, False
                 # No process of the sandbox outlives the cell that started it. One that leaves
                 # them at their limit is charged with it.
-                full = self.box.tasks(pgid) >= self.limits.processes
+                full = self.box.kill_strays(km.provisioner.pid) >= self.limits.processes
                 if full and run.limit in ("", "cell_time"):
                     run.limit = "processes"
-                self.box.kill_strays(km.provisioner.pid)
             return runs, None, False
         finally:
             watchdog.stop()

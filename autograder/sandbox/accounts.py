@@ -105,16 +105,21 @@ def account():
     raise SandboxError(f"all {SLOTS} sandbox slots are in use")
 
 
-def kill_account(acct: Account, *, pgid: int | None = None, spare: int | None = None) -> int:
+def kill_account(
+    acct: Account, *, pgid: int | None = None, spare: int | None = None, scan: list | None = None
+) -> int:
     """SIGKILL every process of the sandbox (its user, or its process group ``pgid``).
 
     ``spare`` is left alone (the kernel, between cells). Returns how many were killed. Stopped
     first, then killed, repeatedly, so that a process forking meanwhile is caught too; zombies
-    adopted by the grader are reaped.
+    adopted by the grader are reaped. ``scan``: :func:`processes` just taken by the caller, for
+    the first round.
     """
     killed = 0
     for _ in range(200):
-        mine = [p for p in processes() if _belongs(p, acct, pgid) and p.pid != spare]
+        procs = processes() if scan is None else scan
+        scan = None
+        mine = [p for p in procs if _belongs(p, acct, pgid) and p.pid != spare]
         live = [p for p in mine if p.state != "Z"]
         for p in mine:
             if p.state == "Z":

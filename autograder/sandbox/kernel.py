@@ -314,8 +314,13 @@ class Sandbox:
         return task_count([p for p in processes() if _belongs(p, self.account, pgid)])
 
     def kill_strays(self, kernel_pid: int) -> int:
-        """Between cells: no process of the sandbox outlives the cell that started it."""
-        return kill_account(self.account, pgid=kernel_pid, spare=kernel_pid)
+        """Between cells: no process of the sandbox outlives the cell that started it. Returns
+        the processes and threads the sandbox had before (the same scan of ``/proc``: it is
+        taken after every cell)."""
+        scan = processes()
+        had = task_count([p for p in scan if _belongs(p, self.account, kernel_pid)])
+        kill_account(self.account, pgid=kernel_pid, spare=kernel_pid, scan=scan)
+        return had
 
     def after_run(self, pgid: int | None) -> None:
         self.kill(pgid)
