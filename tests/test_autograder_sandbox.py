@@ -22,6 +22,7 @@ from autograder.running import runner
 from autograder.running.channel import Channel, check_payload, check_value
 from autograder.sandbox import Limits
 from autograder.sandbox import kernel as kernel_mod
+from autograder.sandbox import watchdog as watchdog_mod
 
 ROOT = Path(__file__).resolve().parents[1]
 AS_ROOT = os.geteuid() == 0
@@ -527,7 +528,7 @@ def test_processes_that_together_hold_more_than_the_memory_limit_are_stopped():
     ex = run(cells, memory=1024, cell=20)
     assert ex.runs[0].status == "died" and ex.runs[0].limit == "memory"
     held, unit = ex.runs[0].limit_detail.split(" ", 1)
-    assert int(held) > 1024 and unit == "MB resident"
+    assert float(held) > 1024 and unit == "MB resident"
     assert ex.runs[1].stdout.strip() == "after"
 
 
@@ -542,6 +543,18 @@ def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
     assert ex.runs[1].stdout.strip() == "after"
 
 
+def test_an_amount_past_a_limit_never_reads_as_the_limit_itself():
+    past = watchdog_mod.past
+    assert past(50.32, 50, "MB written") == "50.4 MB written"  # not "50 MB written"
+    assert past(50.000001, 50, "MB written") == "50.1 MB written"
+    assert past(50.5, 50, "MB written") == "50.5 MB written"
+    assert past(50.6, 50, "MB written") == "51 MB written"
+    assert past(1201.7, 1024, "MB resident") == "1202 MB resident"
+    for amount in np.linspace(50.0001, 52, 400):
+        number, _ = past(float(amount), 50, "MB").split()
+        assert float(number) > 50 and abs(float(number) - amount) <= 0.5
+
+
 def test_files_that_together_pass_the_disk_limit_stop_the_kernel():
     cells = [
         "import time\n"
@@ -554,7 +567,7 @@ def test_files_that_together_pass_the_disk_limit_stop_the_kernel():
     ex = run(cells, disk=50)
     assert ex.runs[0].status == "died" and ex.runs[0].limit == "disk"
     written, unit = ex.runs[0].limit_detail.split(" ", 1)
-    assert int(written) > 50 and unit == "MB written"
+    assert float(written) > 50 and unit == "MB written"
     assert ex.runs[1].stdout.strip() == "after"
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import stat
 import threading
@@ -39,6 +40,15 @@ def _disk_usage(paths, acct: Account) -> int:
                 with contextlib.suppress(OSError):
                     total += os.lstat(os.path.join(dirpath, name)).st_blocks * 512
     return total
+
+
+def past(amount: float, limit: float, unit: str) -> str:
+    """``amount``, which is past ``limit``, as the report gives it: in whole units, or in tenths
+    rounded up where whole ones would read as the limit itself (50.3 MB for a limit of 50)."""
+    whole = f"{amount:.0f}"
+    if float(whole) > limit:
+        return f"{whole} {unit}"
+    return f"{math.ceil(amount * 10) / 10:.1f} {unit}"
 
 
 class Watchdog(threading.Thread):
@@ -84,12 +94,12 @@ class Watchdog(threading.Thread):
             # Resident memory shared by forked processes is counted once (PSS).
             rss = sum(_pss_kb(p) for p in mine if p.state != "Z") / 1024
             if rss > lim.memory:
-                self.trip("memory", f"{rss:.0f} MB resident")
+                self.trip("memory", past(rss, lim.memory, "MB resident"))
                 return
             now = time.monotonic()
             if now - last_disk >= 1.0:
                 last_disk = now
                 used = _disk_usage([self.box.work], self.box.account) / 2**20
                 if used > lim.disk:
-                    self.trip("disk", f"{used:.0f} MB written")
+                    self.trip("disk", past(used, lim.disk, "MB written"))
                     return
