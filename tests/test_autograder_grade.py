@@ -18,7 +18,7 @@ from submissions.sections import detail_sections
 
 from autograder.check import evaluate
 from autograder.exercises import EXERCISES
-from autograder.reporting.report import gradescope, not_graded, terminal
+from autograder.reporting.report import gradescope, limit_sentence, not_graded, terminal
 from autograder.running.grade import CannotGrade, grade_file, hidden_cases
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -269,3 +269,12 @@ def test_hidden_cases_are_not_the_public_ones():
                 assert len(hidden[q.qid]) >= 4
                 for c in hidden[q.qid]:  # the reference answers each, finitely
                     assert all(np.all(np.isfinite(v)) for v in q.expected(c))
+
+
+def test_a_limit_is_reported_with_where_it_was_hit_and_what_was_measured():
+    lim = {"limit": "disk", "cell": 6, "text": "the disk limit (50 MB written)"}
+    assert limit_sentence(lim) == "cell 6 hit the disk limit (50 MB written)"
+    measured = {**lim, "detail": "80 MB written"}
+    assert limit_sentence(measured) == "cell 6 hit the disk limit (50 MB written): 80 MB written"
+    grading = limit_sentence({**measured, "cell": 0}, "the grading cells")
+    assert grading == "the grading cells hit the disk limit (50 MB written): 80 MB written"

@@ -29,6 +29,7 @@ from urllib.parse import quote
 import numpy as np
 
 from .batch import Entry, entries, qid_key
+from .report import limit_sentence
 
 #: Statuses whose total is a score (a notebook that could not be read is graded 0).
 SCORED = ("graded", "unreadable")
@@ -269,9 +270,7 @@ def _integrity(es: list[Entry]) -> str:
         found["tampering"] += [(e, t) for t in x.get("integrity", [])]
         found["numbers"] += [(e, t) for t in x.get("flags", [])]
         for lim in x.get("limits", []):
-            where = f"cell {lim['cell']}" if lim.get("cell") else "the grading cells"
-            detail = f" ({lim['detail']})" if lim.get("detail") else ""
-            found["limits"].append((e, f"{where} hit {lim.get('text', lim['limit'])}{detail}"))
+            found["limits"].append((e, limit_sentence(lim, "the grading cells")))
     parts = ['<section id="integrity"><h2>Integrity flags</h2>']
     for kind, title in kinds.items():
         items = found[kind]

@@ -27,6 +27,14 @@ GROUP_NAMES = {
 SHOWN = {"public": 10, "answers": 10, "hidden": 3, "properties": 3}
 
 
+def limit_sentence(lim: dict, grading: str = "grading") -> str:
+    """What a recorded limit says: where it was hit, the limit, and what was measured then
+    ("cell 6 hit the disk limit (50 MB written): 80 MB written")."""
+    where = f"cell {lim['cell']}" if lim.get("cell") else grading
+    detail = f": {lim['detail']}" if lim.get("detail") else ""
+    return f"{where} hit {lim.get('text', lim['limit'])}{detail}"
+
+
 def _pts(x: float) -> str:
     return f"{x:.2f}"
 
@@ -119,9 +127,7 @@ def sandbox_lines(result: GradeResult) -> list[str]:
         lines.append(f"FLAG: {f['text']} ({serves})")
     lines += [f"FLAG: {t}" for t in result.integrity]
     for lim in result.limits:
-        where = f"cell {lim['cell']}" if lim["cell"] else "grading"
-        detail = f" ({lim['detail']})" if lim.get("detail") else ""
-        lines.append(f"LIMIT: {where} hit {lim['text']}{detail}")
+        lines.append(f"LIMIT: {limit_sentence(lim)}")
         if lim.get("where"):
             lines.append(f"  {lim['where']}: {VECTORISE}")
     return lines
