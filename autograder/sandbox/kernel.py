@@ -309,16 +309,18 @@ class Sandbox:
                 os.killpg(pgid, signal.SIGKILL)
         kill_account(self.account, pgid=pgid)
 
-    def tasks(self, pgid: int) -> int:
-        """Processes and threads the sandbox has now."""
-        return task_count([p for p in processes() if _belongs(p, self.account, pgid)])
+    def tasks(self, pgid: int, scan: list | None = None) -> int:
+        """Processes and threads the sandbox has now (in ``scan``, :func:`processes` just taken,
+        when given)."""
+        procs = processes() if scan is None else scan
+        return task_count([p for p in procs if _belongs(p, self.account, pgid)])
 
     def kill_strays(self, kernel_pid: int) -> int:
         """Between cells: no process of the sandbox outlives the cell that started it. Returns
         the processes and threads the sandbox had before (the same scan of ``/proc``: it is
         taken after every cell)."""
         scan = processes()
-        had = task_count([p for p in scan if _belongs(p, self.account, kernel_pid)])
+        had = self.tasks(kernel_pid, scan)
         kill_account(self.account, pgid=kernel_pid, spare=kernel_pid, scan=scan)
         return had
 
