@@ -81,7 +81,7 @@ LONGEST = (
     "tests/test_book_browser.py",  # both editions of the book built, then browsed
     "tests/test_lab_e2e.py",  # every chapter and exercise in JupyterLab, and the drags
     "tests/test_autograder_grade.py",
-    "tests/test_setup.py",  # two environments and two JupyterLab servers
+    "tests/test_setup.py",  # an environment made by pip, and two JupyterLab servers
     "tests/test_autograder_adversarial.py",  # a batch of hostile submissions
 )
 

@@ -1,9 +1,10 @@
 """A student's set-up, done as a student does it, in a scratch clone of this repository: the
-README's commands without make, and ``make lab`` (as root here, in containers and cloud
-workspaces). Each serves the course in JupyterLab on 127.0.0.1, and each leaves nothing running.
+README's commands without make, then ``make lab`` in the same clone (as root here, in containers
+and cloud workspaces). Each serves the course in JupyterLab on 127.0.0.1, and each leaves
+nothing running.
 
-Both create an environment. They share the installers' caches with this one (uv's, and pip's
-where pip can cache), so only the first run on a machine downloads everything.
+The README's pip commands create the clone's environment. pip shares its cache with this
+environment's installs, so only the first run on a machine downloads everything.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from pathlib import Path
 import pytest
 from lab_helpers import ISOLATED_DIRS, _children, _exit_with_parent, _free_port
 
-# One group: the two set-ups run one after the other (each downloads into the same caches).
+# One group: the clone and its environment are set up once, for both ways of starting Lab.
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("setup"), pytest.mark.timeout(1200)]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -194,9 +195,13 @@ def test_the_readme_gives_the_same_four_steps_for_powershell_and_bash():
     assert sh[3] == f".venv/bin/jupyter lab --LabApp.default_url=/lab/tree/{FIRST_CHAPTER}"
 
 
-def test_the_readmes_set_up_without_make_serves_the_first_chapter(tmp_path):
-    clone = scratch_clone(tmp_path / "course")
-    env = environment(tmp_path / "jupyter")
+@pytest.fixture(scope="module")
+def readme_clone(tmp_path_factory) -> tuple[Path, dict[str, str], str]:
+    """A scratch clone set up by the README's commands without make (all but the last, which
+    starts JupyterLab): the clone, its environment variables and the last command."""
+    tmp = tmp_path_factory.mktemp("readme")
+    clone = scratch_clone(tmp / "course")
+    env = environment(tmp / "jupyter")
     *install, start = readme_commands("bash or zsh")
     for line in install:  # literally, one after the other, as typed into bash
         run = subprocess.run(
@@ -204,6 +209,11 @@ def test_the_readmes_set_up_without_make_serves_the_first_chapter(tmp_path):
             timeout=PIP_INSTALL_S,
         )  # fmt: skip
         assert run.returncode == 0, f"{line}\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}"
+    return clone, env, start
+
+
+def test_the_readmes_set_up_without_make_serves_the_first_chapter(readme_clone, tmp_path):
+    clone, env, start = readme_clone
     # The README's advice for the last line: as root add --allow-root; without a display (as
     # here) add --no-browser.
     extra = " --no-browser" + (" --allow-root" if AS_ROOT else "")
@@ -217,33 +227,16 @@ def test_the_readmes_set_up_without_make_serves_the_first_chapter(tmp_path):
     assert not _running_in(clone)
 
 
-def test_make_lab_in_a_fresh_clone_serves_lab_within_a_minute(tmp_path):
-    """As root (here): ``--allow-root``; no display: the URL is printed, no browser tried."""
-    clone = scratch_clone(tmp_path / "course")
-    env = environment(tmp_path / "jupyter")
+def test_make_lab_serves_lab_within_a_minute_in_a_clone_the_readme_set_up(readme_clone, tmp_path):
+    """As root (here): ``--allow-root``; no display: the URL is printed, no browser tried.
+
+    In the clone the README's pip commands set up, ``make lab`` finds every package of the lock
+    installed and only adds its stamp. A fresh clone without an environment is what ``make
+    test`` itself starts from (CI runs it in one); the environment it makes is checked below."""
+    clone, env, _ = readme_clone
     # This environment's uv (its cache is shared anyway); a port of its own on a shared machine.
     args = [f"UV={BIN / 'uv'}"] if (BIN / "uv").exists() else []
     args.append(f"LAB_ARGS=--port={_free_port()}")
-    # The environment first, as `make lab` itself would create it (bounded separately: on a
-    # busy machine installing takes a while, and the minute is the server's).
-    made = subprocess.run(
-        ["make", "env", *args], cwd=clone, env=env, capture_output=True, text=True, timeout=600
-    )
-    assert made.returncode == 0, made.stdout[-3000:] + made.stderr[-3000:]
-    # Installed with its bytecode, as pip installs: where PYTHONDONTWRITEBYTECODE is set, every
-    # kernel and server would otherwise compile what it imports at each start.
-    probe = (
-        "import importlib.util as u, os, numpy, matplotlib.pyplot as m, jupyterlab as j;"
-        "print([p.__name__ for p in (numpy, m, j) if not os.path.isfile(u.cache_from_source("
-        "p.__file__))])"
-    )
-    compiled = subprocess.run(
-        [clone / ".venv" / "bin" / "python", "-c", probe],
-        env={**env, "PYTHONDONTWRITEBYTECODE": "1"},  # the probe itself writes none
-        capture_output=True,
-        text=True,
-    )
-    assert compiled.stdout.strip() == "[]", compiled.stdout + compiled.stderr
     lab = Served(["make", "lab", *args], clone, env, tmp_path / "make-lab.log")
     try:
         url = lab.url(within=LAB_WITHIN_S)  # a bound on the wait
@@ -255,4 +248,23 @@ def test_make_lab_in_a_fresh_clone_serves_lab_within_a_minute(tmp_path):
         assert "Running as root is not recommended" not in log
     finally:
         lab.stop()
+    assert (clone / ".venv" / ".installed-stamp").is_file()
     assert not _running_in(clone)
+
+
+def test_the_environment_make_installs_holds_its_bytecode():
+    """``make env`` (which made the environment these tests run in) installs with bytecode, as
+    pip does: where PYTHONDONTWRITEBYTECODE is set, every kernel and server would otherwise
+    compile what it imports at each start."""
+    probe = (
+        "import importlib.util as u, os, numpy, matplotlib.pyplot as m, jupyterlab as j;"
+        "print([p.__name__ for p in (numpy, m, j) if not os.path.isfile(u.cache_from_source("
+        "p.__file__))])"
+    )
+    compiled = subprocess.run(
+        [sys.executable, "-c", probe],
+        env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"},  # the probe itself writes none
+        capture_output=True,
+        text=True,
+    )
+    assert compiled.stdout.strip() == "[]", compiled.stdout + compiled.stderr
