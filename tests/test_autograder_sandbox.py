@@ -537,9 +537,12 @@ def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
     ex = run(cells, disk=50)
     first = ex.runs[0]
     assert first.limit == "disk"
-    # The file stops growing at the limit (RLIMIT_FSIZE): the write fails, unless the watchdog,
-    # seeing 50 MB written, stops the kernel first.
-    assert (first.status, "File too large" in first.evalue) in (("error", True), ("died", False))
+    # The file stops growing at the limit (RLIMIT_FSIZE): the write fails. The watchdog, seeing
+    # 50 MB written, may stop the kernel before the cell's reply (the error already shown) or
+    # before the write fails at all.
+    assert first.status in ("error", "died")
+    if first.status == "error":
+        assert "File too large" in first.evalue
     assert ex.runs[1].stdout.strip() == "after"
 
 
