@@ -37,7 +37,7 @@ help:
 	@echo "make lock             requirements.lock again after a change to pyproject.toml"
 	@echo "make lock-upgrade     requirements.lock with every package at its newest release"
 	@echo "make vendor           MathJax for the site, and axe-core for the browser test, from npm"
-	@echo "make clean            remove the builds, caches, vendored MathJax and .venv-lowest"
+	@echo "make clean            remove the builds, caches, what make vendor fetched and .venv-lowest"
 
 $(BIN)/uv:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -153,4 +153,5 @@ lab: $(STAMP)
 		$(LAB_FLAGS) $(LAB_ARGS)
 
 clean:
-	rm -rf _build build .pytest_cache .ruff_cache book/extra book/node_modules $(LOWEST)
+	rm -rf _build build .pytest_cache .ruff_cache book/extra book/test-vendor book/node_modules \
+		$(LOWEST)
