@@ -533,7 +533,10 @@ def test_processes_that_together_hold_more_than_the_memory_limit_are_stopped():
 
 
 def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
-    cells = ["with open('big.bin', 'wb') as f:\n    f.write(b'x' * (60 * 2**20))", "print('after')"]
+    cells = [
+        "with open('big.bin', 'wb') as f:\n    f.write(b'x' * (60 * 2**20))",
+        "import os\nprint(os.path.getsize('big.bin'))",
+    ]
     ex = run(cells, disk=50)
     first = ex.runs[0]
     assert first.limit == "disk"
@@ -543,7 +546,7 @@ def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
     assert first.status in ("error", "died")
     if first.status == "error":
         assert "File too large" in first.evalue
-    assert ex.runs[1].stdout.strip() == "after"
+    assert int(ex.runs[1].stdout) <= 50 * 2**20  # the next cell runs, and finds the file cut
 
 
 def test_an_amount_past_a_limit_never_reads_as_the_limit_itself():
