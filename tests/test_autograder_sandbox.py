@@ -307,6 +307,23 @@ def test_the_view_hides_every_reference_the_interpreter_could_import(tmp_path, m
     assert str(ROOT.resolve()) in hidden  # the checkout grading, still
 
 
+def test_the_view_hides_the_checkout_the_interpreter_lives_in_wherever_the_packages_are(
+    tmp_path,
+):
+    """A clone's environment whose editable install points at another clone: the grader then
+    runs the other clone's code, and the solutions beside the environment stay out of sight."""
+    clone = tmp_path / "course-2025"
+    (clone / "solutions").mkdir(parents=True)
+    (clone / "pyproject.toml").write_text("")
+    env = clone / ".venv" / "lib"
+    env.mkdir(parents=True)
+    tmp_path.chmod(0o755)  # others may pass through: it is hidden only if it is a checkout
+    view = sandbox.kernel_view([str(env)])
+    assert str(clone) in view["hide"] and str(env) in view["keep"]
+    assert str(tmp_path) not in view["hide"]
+    assert str(clone) not in sandbox.kernel_view([str(tmp_path)])["hide"]  # nothing kept in it
+
+
 def test_the_view_also_hides_a_batchs_folder_but_never_the_system(tmp_path, monkeypatch):
     monkeypatch.setattr(sandbox.files, "ALSO_HIDDEN", [str(tmp_path), "/"])
     hidden = sandbox.kernel_view([sys.prefix])["hide"]

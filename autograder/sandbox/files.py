@@ -27,6 +27,17 @@ def _is_checkout(root: Path) -> bool:
     return (root / "pyproject.toml").is_file() or (root / "run_autograder").is_file()
 
 
+def _holding_checkouts(keep: list[str]) -> set[Path]:
+    """The checkouts a kept folder lies in (the interpreter's environment inside a clone): the
+    rest of each is private too, even where the packages this interpreter imports come from
+    another checkout (its editable install pointing elsewhere). Only the view hides them: the
+    fallback without namespaces changes modes, which it does only in the checkout grading."""
+    out = set()
+    for k in keep:
+        out.update(f for f in Path(os.path.realpath(k)).parents if _is_checkout(f))
+    return out
+
+
 def _reference() -> Path:
     import trajgen
 
@@ -67,11 +78,12 @@ def kernel_view(keep: list[str]) -> dict:
 
     Hidden: the ``autograder`` and ``trajgen`` packages wherever this interpreter could import
     them from (:func:`_importable`), the whole source checkout holding each (the folder with a
-    ``pyproject.toml`` or a ``run_autograder``: solutions, git history, built books), every
-    folder on the way to a kept one that other users cannot pass through (``/root``, say, when
-    the interpreter lives there), and the folders of :data:`ALSO_HIDDEN`; none that holds a
-    system folder. Kept, at their own paths: ``keep`` (the interpreter's folders and the
-    sandbox's own). Returns ``{"hide": [...], "keep": [...]}``, outermost first.
+    ``pyproject.toml`` or a ``run_autograder``: solutions, git history, built books) and every
+    checkout holding a kept folder (:func:`_holding_checkouts`), every folder on the way to a
+    kept one that other users cannot pass through (``/root``, say, when the interpreter lives
+    there), and the folders of :data:`ALSO_HIDDEN`; none that holds a system folder. Kept, at
+    their own paths: ``keep`` (the interpreter's folders and the sandbox's own). Returns
+    ``{"hide": [...], "keep": [...]}``, outermost first.
     """
     kept = sorted({os.path.realpath(k) for k in keep}, key=lambda p: (p.count("/"), p))
     hide = set(map(os.path.realpath, ALSO_HIDDEN))
@@ -79,6 +91,7 @@ def kernel_view(keep: list[str]) -> dict:
         hide.add(str(package))
         if _is_checkout(package.parent):
             hide.add(str(package.parent))
+    hide |= set(map(str, _holding_checkouts(kept)))
     hide = {h for h in hide if not any(Path(s).is_relative_to(h) for s in _SYSTEM)}
     for k in kept:
         for folder in Path(k).parents:
