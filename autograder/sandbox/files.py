@@ -27,15 +27,13 @@ def _is_checkout(root: Path) -> bool:
     return (root / "pyproject.toml").is_file() or (root / "run_autograder").is_file()
 
 
-def _holding_checkouts(keep: list[str]) -> set[Path]:
-    """The checkouts a kept folder lies in (the interpreter's environment inside a clone): the
-    rest of each is private too, even where the packages this interpreter imports come from
-    another checkout (its editable install pointing elsewhere). Only the view hides them: the
-    fallback without namespaces changes modes, which it does only in the checkout grading."""
-    out = set()
-    for k in keep:
-        out.update(f for f in Path(os.path.realpath(k)).parents if _is_checkout(f))
-    return out
+def _holding_checkouts(kept: list[str]) -> set[Path]:
+    """The checkouts a kept folder (a real path) lies in, the interpreter's environment inside a
+    clone: the rest of each is private too, even where the packages this interpreter imports
+    come from another checkout (its editable install pointing elsewhere). Only the view hides
+    them: the fallback without namespaces changes modes, which it does only in the checkout
+    grading."""
+    return {f for k in kept for f in Path(k).parents if _is_checkout(f)}
 
 
 def _reference() -> Path:
