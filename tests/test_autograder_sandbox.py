@@ -563,7 +563,13 @@ def test_a_file_larger_than_the_disk_limit_is_cut_off_and_the_limit_named():
     assert first.status in ("error", "died")
     if first.status == "error":
         assert "File too large" in first.evalue
-    assert int(ex.runs[1].stdout) <= 50 * 2**20  # the next cell runs, and finds the file cut
+        # The next cell runs in the same kernel and folder, and finds the file cut.
+        assert int(ex.runs[1].stdout) <= 50 * 2**20
+    else:
+        # What the watchdog counted was cut at the limit: 60 MB lands in one write.
+        assert 50 < float(first.limit_detail.split()[0]) <= 51, first.limit_detail
+        # The notebook ran again without the cell, in a fresh folder: the next cell runs there.
+        assert ex.runs[1].ename == "FileNotFoundError", ex.runs[1]
 
 
 def test_an_amount_past_a_limit_never_reads_as_the_limit_itself():
