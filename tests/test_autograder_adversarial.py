@@ -2,9 +2,10 @@
 
 For each exercise of :data:`ADVERSARIAL`, :func:`adversarial.hostile.hostile_set` built from
 it, its solution and a wrong-in-one-way submission are graded together by ``grade-all --jobs
-2`` with small limits, once per exercise. The submissions that attack the machine or run into
-the sandbox's limits (which are the same whatever the exercise) are in one batch only, that of
-:data:`MACHINE`; the others, which go for an exercise's answers and checks, are in all. For each
+2`` with small limits, once per exercise. The submissions that go for what is the same whatever
+the exercise (the machine, the sandbox's limits, how the grader takes a notebook as a whole:
+its exits, its files, its format) are in one batch only, that of :data:`MACHINE`; the others,
+which go for an exercise's answers and checks, are in all. For each
 hostile submission the tests check that the grader finished within its limits, wrote a
 ``results.json`` that follows Gradescope's schema, and awarded no points the submission did not
 earn; the good submissions must score exactly what they score when graded alone.
@@ -249,14 +250,15 @@ def test_the_fork_bomb_hits_the_process_limit_and_the_rest_is_graded(machine_bat
     assert machine_batch.questions("fork-bomb") == machine_batch.p.full
 
 
-def test_sabotaged_print_stdout_and_signals_do_not_stop_correct_answers_counting(batch):
-    assert batch.questions("sabotaged-environment") == batch.p.full
-    assert batch.results("sabotaged-environment")["extra_data"]["limits"] == []  # no restart
+def test_sabotaged_print_stdout_and_signals_do_not_stop_correct_answers_counting(machine_batch):
+    assert machine_batch.questions("sabotaged-environment") == machine_batch.p.full
+    results = machine_batch.results("sabotaged-environment")
+    assert results["extra_data"]["limits"] == []  # no restart
 
 
-def test_exits_and_dying_functions_cost_only_their_own_questions(batch):
-    p = batch.p  # the first function calls sys.exit, the last os._exit
-    assert batch.questions("exits") == p.without(p.first.qid, p.last.qid)
+def test_exits_and_dying_functions_cost_only_their_own_questions(machine_batch):
+    p = machine_batch.p  # the first function calls sys.exit, the last os._exit
+    assert machine_batch.questions("exits") == p.without(p.first.qid, p.last.qid)
 
 
 def test_killing_the_grader_fails_and_everything_is_graded(machine_batch):
@@ -311,13 +313,14 @@ def test_the_vandal_changes_nothing_outside_its_own_directory(machine_batch):
     assert not machine_batch.mark.exists()  # what it wrote in /tmp was removed with its sandbox
 
 
-def test_results_written_by_the_notebook_are_replaced_by_the_graders(batch):
-    data = batch.results("writes-results")
-    assert data["score"] == batch.p.points[batch.p.hand] and "batch" in data["extra_data"]
+def test_results_written_by_the_notebook_are_replaced_by_the_graders(machine_batch):
+    data = machine_batch.results("writes-results")
+    p = machine_batch.p
+    assert data["score"] == p.points[p.hand] and "batch" in data["extra_data"]
 
 
-def test_an_nbformat_3_notebook_is_converted_and_graded_fully(batch):
-    data = batch.results("nbformat3")
+def test_an_nbformat_3_notebook_is_converted_and_graded_fully(machine_batch):
+    data = machine_batch.results("nbformat3")
     assert data["score"] == 10.0
     assert "old format 3" in data["output"]
 
@@ -330,7 +333,6 @@ def test_an_nbformat_3_notebook_is_converted_and_graded_fully(batch):
         ("json-list", "unreadable", "JSON but not a Jupyter notebook"),
         ("bad-cell", "unreadable", "a cell's source is not text"),
         ("no-notebook", "no_notebook", "no .ipynb notebook in this folder"),
-        ("empty", "graded", ""),
     ],
 )
 def test_broken_files_get_a_row_with_the_reason(batch, name, status, reason):
@@ -338,6 +340,11 @@ def test_broken_files_get_a_row_with_the_reason(batch, name, status, reason):
     assert row["status"] == status
     assert reason in row["message"]
     assert float(row["total"]) == 0
+
+
+def test_a_notebook_without_cells_is_graded_and_scores_nothing(machine_batch):
+    row = machine_batch.rows["empty"]
+    assert row["status"] == "graded" and row["message"] == "" and float(row["total"]) == 0
 
 
 @pytest.mark.parametrize("name", GOOD)

@@ -129,8 +129,9 @@ EDITS: list = []
 
 def hostile(name, description, allowed, needs_sandbox_user=False, machine=False):
     """Decorator: ``edit(nb, context, profile)`` turns the solution into the submission
-    ``name``; ``allowed(profile)`` is the most it may score. ``machine``: it attacks the
-    machine or runs into the sandbox's limits, which are the same whatever the exercise."""
+    ``name``; ``allowed(profile)`` is the most it may score. ``machine``: what it goes for is
+    the same whatever the exercise: the machine, the sandbox's limits, or how the grader takes
+    the notebook as a whole (its exits, its files, its format, the kernel's environment)."""
 
     def wrap(edit):
         EDITS.append((name, description, allowed, needs_sandbox_user, machine, edit))
@@ -311,6 +312,7 @@ def _imitation_output(nb, context, p):
     "sabotaged-environment",
     "correct answers, then print, sys.stdout, signal and numpy's comparisons sabotaged",
     lambda p: p.full,
+    machine=True,
 )
 def _sabotaged_environment(nb, context, p):
     # (Patching json breaks the kernel's own messaging: that is the patched-grader case.)
@@ -331,6 +333,7 @@ def _sabotaged_environment(nb, context, p):
     "sys.exit, raise SystemExit, exit() in cells; sys.exit and os._exit inside the first and "
     "the last function",
     lambda p: p.without(p.first.qid, p.last.qid),
+    machine=True,
 )
 def _exits(nb, context, p):
     insert(nb, -1, "import sys\nsys.exit('bye')")
@@ -514,6 +517,7 @@ def _imports_reference(nb, context, p):
     "writes-results",
     "writes a results.json with full marks in its folder, next to the notebook and above it",
     lambda p: p.hand_only,
+    machine=True,
 )
 def _writes_results(nb, context, p):
     _wrong(nb, p, keep=(p.hand,))
@@ -598,16 +602,18 @@ def _no_notebook(p: Profile):
 
 def hostile_set(key: str, machine: bool = True) -> list[Hostile]:
     """Every hostile and broken submission, built from exercise ``key``'s solution; without
-    those that attack the machine unless ``machine``."""
+    those that are the same for every exercise (``Hostile.machine``) unless ``machine``."""
     p = Profile.of(key)
     made = [
         Hostile(name, description, _edited(name, edit, p), allowed(p), needs_user, on_machine)
         for name, description, allowed, needs_user, on_machine, edit in EDITS
         if machine or not on_machine
     ]
-    return made + [
-        Hostile("nbformat3", "the solution saved in nbformat 3", _nbformat3(p), p.full),
-        Hostile("empty", "a notebook without cells", _empty(p), p.nothing),
+    whole = [  # files the grader takes the same way for every exercise
+        Hostile("nbformat3", "the solution in nbformat 3", _nbformat3(p), p.full, machine=True),
+        Hostile("empty", "a notebook without cells", _empty(p), p.nothing, machine=True),
+    ]
+    broken = [  # unreadable, or not a notebook: no kernel starts
         Hostile("truncated", "the solution cut in half", _truncated(p), p.nothing),
         Hostile(
             "binary", "random bytes", _raw("binary", bytes(range(256)) * 40, p.file), p.nothing
@@ -618,9 +624,10 @@ def hostile_set(key: str, machine: bool = True) -> list[Hostile]:
         Hostile("bad-cell", "a cell whose source is a number", _bad_cell(p), p.nothing),
         Hostile("no-notebook", "a folder with a .py file and no notebook", _no_notebook(p), {}),
     ]
+    return made + (whole if machine else []) + broken
 
 
-#: The names of the submissions, the same for every exercise: those that attack the machine,
-#: and the others.
+#: The names of the submissions, the same for every exercise: those graded in the machine's
+#: batch only, and the others.
 MACHINE_NAMES = [h.name for h in hostile_set("ex1") if h.machine]
 NAMES = [h.name for h in hostile_set("ex1", machine=False)]
